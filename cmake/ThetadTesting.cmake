@@ -1,0 +1,42 @@
+# Test helpers. Every test executable is registered with ctest test-by-test
+# (gtest_discover_tests / catch_discover_tests) and carries labels:
+#   unit    -- GoogleTest unit tests of core/ and reference/ (run under ASan+UBSan and coverage)
+#   spec    -- Catch2 verification specs of core/ and reference/ (also under coverage)
+#   sim, campaign, cli, bench-smoke, install -- the rest of the suite
+#   slow    -- excluded from ci/test
+find_package(GTest REQUIRED)
+find_package(Catch2 2 REQUIRED)
+include(GoogleTest)
+include(Catch)
+
+# thetad_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s])
+function(thetad_add_gtest name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
+  target_compile_definitions(${name} PRIVATE THETAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  thetad_configure_target(${name})
+  gtest_discover_tests(${name}
+    DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+               ENVIRONMENT "THETAD_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()
+
+# thetad_add_catch_spec(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s])
+# Links the shared Catch2 main and the Eigen matchers (verify/tests/support).
+function(thetad_add_catch_spec name)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  if(NOT ARG_TIMEOUT)
+    set(ARG_TIMEOUT 300)
+  endif()
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} thetad_catch_main)
+  target_compile_definitions(${name} PRIVATE THETAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  thetad_configure_target(${name})
+  catch_discover_tests(${name}
+    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+               ENVIRONMENT "THETAD_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+endfunction()

@@ -1,0 +1,16 @@
+# Per-target compiler settings: warnings, optional -Werror, sanitizers, coverage.
+# Applied with thetad_configure_target(<target>) -- never as global flags.
+function(thetad_configure_target target)
+  target_compile_options(${target} PRIVATE -Wall -Wextra -Wpedantic)
+  if(THETAD_WERROR)
+    target_compile_options(${target} PRIVATE -Werror)
+  endif()
+  if(THETAD_SANITIZE)
+    target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
+    target_link_options(${target} PRIVATE -fsanitize=address,undefined)
+  endif()
+  if(THETAD_COVERAGE)
+    target_compile_options(${target} PRIVATE --coverage -O0 -fno-inline)
+    target_link_options(${target} PRIVATE --coverage)
+  endif()
+endfunction()

@@ -1,0 +1,16 @@
+# thetad::verify -- truth simulation, vehicle/scenario/design loaders, metrics,
+# campaign and report writer. Everything the CLI and the sim tests share.
+file(GLOB_RECURSE THETAD_VERIFY_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+if(NOT THETAD_VERIFY_SOURCES)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/empty.cpp "// no sources yet\n")
+  set(THETAD_VERIFY_SOURCES ${CMAKE_CURRENT_BINARY_DIR}/empty.cpp)
+endif()
+add_library(thetad_verify STATIC ${THETAD_VERIFY_SOURCES})
+add_library(thetad::verify ALIAS thetad_verify)
+target_include_directories(thetad_verify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(thetad_verify
+  PUBLIC thetad::core thetad::reference tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt
+  PRIVATE OpenMP::OpenMP_CXX)
+target_compile_definitions(thetad_verify PUBLIC THETAD_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
+                                                 THETAD_VERSION="${PROJECT_VERSION}")
+thetad_configure_target(thetad_verify)
