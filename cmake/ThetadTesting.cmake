@@ -9,6 +9,20 @@ find_package(Catch2 2 REQUIRED)
 include(GoogleTest)
 include(Catch)
 
+# Aggregate targets so the sanitizer and coverage builds compile only what they run:
+#   thetad_unit_tests -- every test executable labelled `unit`
+#   thetad_core_tests -- every test executable labelled `unit` or `spec`
+add_custom_target(thetad_unit_tests)
+add_custom_target(thetad_core_tests)
+function(_thetad_register_aggregate name labels)
+  if("unit" IN_LIST labels)
+    add_dependencies(thetad_unit_tests ${name})
+    add_dependencies(thetad_core_tests ${name})
+  elseif("spec" IN_LIST labels)
+    add_dependencies(thetad_core_tests ${name})
+  endif()
+endfunction()
+
 # thetad_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s])
 function(thetad_add_gtest name)
   cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
@@ -19,6 +33,7 @@ function(thetad_add_gtest name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE THETAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   thetad_configure_target(${name})
+  _thetad_register_aggregate(${name} "${ARG_LABELS}")
   gtest_discover_tests(${name}
     DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
@@ -36,6 +51,7 @@ function(thetad_add_catch_spec name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} thetad_catch_main)
   target_compile_definitions(${name} PRIVATE THETAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   thetad_configure_target(${name})
+  _thetad_register_aggregate(${name} "${ARG_LABELS}")
   catch_discover_tests(${name}
     PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
                ENVIRONMENT "THETAD_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
