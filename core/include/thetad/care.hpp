@@ -1,0 +1,350 @@
+// thetad/care.hpp -- continuous-time algebraic Riccati equation (CARE), Schur method.
+//
+// Equation:   A^T X + X A - X G X + Q = 0,   G = B R^-1 B^T  (symmetric, >= 0),
+// and X is the *stabilizing* solution: A - G X is Hurwitz. (theta-D uses it offline for
+// T0, Eq. (11) of the paper; the SDRE reference calls it online every control cycle.)
+//
+// Algorithm (Laub 1979, "A Schur method for solving algebraic Riccati equations",
+// IEEE TAC 24(6)): form the Hamiltonian H = [A -G; -Q -A^T] (2n x 2n), compute its real
+// Schur form with the n stable eigenvalues ordered first (LAPACK dgees, SORT='S'),
+// U = [U11; U21] the first n Schur vectors spanning the stable invariant subspace, then
+// X = U21 U11^-1 from an LU solve of U11^T X^T = U21^T, symmetrized. Optional norm
+// scaling of the Hamiltonian as SLICOT SB02MD with SCAL='G'.
+//
+// Cost: about 25 (2n)^3 flops for the ordered Schur form plus O(n^3) for the rest
+// (n = 9: ~20 us; n = 18: ~100 us on one core of a 2020-era x86).
+//
+// Errors are kept apart from outcomes (DESIGN §11):
+//   * bad input to the free functions solve_care / solve_care_g -> std::invalid_argument
+//     naming the argument and the violated condition;
+//   * numerical outcomes (no stabilizing solution, singular U11, Schur failure, and -- on
+//     the noexcept CareSolver path -- non-finite input) -> CareResult::status. When the
+//     status is not Ok, X is filled with quiet NaN so it cannot be used by accident; the
+//     diagnostics (rcond_u11, hamiltonian_axis_distance, stable_count) say why.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "thetad/detail/lapack.hpp"
+
+namespace thetad {
+
+/// Outcome of a CARE solve. Only Ok means X is the stabilizing solution.
+enum class CareStatus {
+  Ok,                     ///< X is the stabilizing solution; diagnostics are filled.
+  NonFiniteInput,         ///< A, G or Q has a NaN/Inf entry (CareSolver::solve_g only;
+                          ///< the free functions throw instead).
+  SchurFailed,            ///< dgees: QR iteration did not converge or reordering failed.
+  NoStabilizingSolution,  ///< The Hamiltonian has eigenvalues on or within imag_axis_tol
+                          ///< of the imaginary axis, i.e. not n clearly stable ones
+                          ///< (typically an unstabilizable/undetectable mode on the axis),
+                          ///< or the computed A - G X is not Hurwitz.
+  SingularU11,            ///< rcond(U11) < rcond_min: the stable subspace is not a graph
+                          ///< [I; X] (typically an unstabilizable mode off the axis).
+  DimensionMismatch       ///< Dynamic-size CareSolver::solve_g called with matrices whose
+                          ///< size differs from the constructed n (noexcept path only).
+};
+
+/// Human-readable name of a status ("Ok", "NoStabilizingSolution", ...).
+[[nodiscard]] const char* to_string(CareStatus status) noexcept;
+
+/// Settings of the CARE solver. Defaults are chosen for double precision; each is a
+/// multiple k*eps of the unit roundoff eps = 2.2e-16 with the reason for k given.
+struct CareOptions {
+  /// Scale the Hamiltonian as SLICOT SB02MD SCAL='G': with q = sqrt(||Q||_1),
+  /// g = sqrt(||G||_1) and q > g > 0, solve with Q/s, G*s (s = q/g) and return s*X'.
+  bool scale = false;
+  /// A Hamiltonian eigenvalue lambda with |Re lambda| <= imag_axis_tol * ||H||_F counts as
+  /// "on the imaginary axis" -> NoStabilizingSolution. k = 1e8 (tol ~ 2.2e-8 ~ sqrt(eps)):
+  /// an axis eigenvalue of H is generically defective (Jordan block of size 2), and a
+  /// backward-stable Schur form moves such an eigenvalue by O(sqrt(eps) ||H||), not
+  /// O(eps ||H||), so a smaller threshold would miss them.
+  double imag_axis_tol = 1e8 * std::numeric_limits<double>::epsilon();
+  /// Minimum 1-norm reciprocal condition estimate of U11 -> else SingularU11.
+  /// k = 100 (tol ~ 2.2e-14): the solve X U11 = U21 has relative error ~ eps / rcond,
+  /// so below this X would have fewer than two correct digits.
+  double rcond_min = 1e2 * std::numeric_limits<double>::epsilon();
+
+  /// Throws std::invalid_argument unless both tolerances are finite and in [0, 1).
+  void validate() const;
+};
+
+/// Result of a CARE solve (fixed-size N or Eigen::Dynamic).
+template <int N = Eigen::Dynamic>
+struct CareResult {
+  Eigen::Matrix<double, N, N> X;  ///< Stabilizing solution (symmetric); NaN unless ok().
+  CareStatus status = CareStatus::SchurFailed;
+  /// ||A^T X + X A - X G X + Q||_F / (||A^T X||_F + ||X A||_F + ||X G X||_F + ||Q||_F),
+  /// computed with the unscaled data; NaN unless ok().
+  double relative_residual = std::numeric_limits<double>::quiet_NaN();
+  /// 1-norm reciprocal condition estimate of U11 (Eigen PartialPivLU::rcond, Higham-Hager estimator);
+  /// NaN if the solve stopped before U11 was formed.
+  double rcond_u11 = std::numeric_limits<double>::quiet_NaN();
+  /// min_i |Re lambda_i(H)| / ||H||_F over all 2n Hamiltonian eigenvalues (compare with
+  /// CareOptions::imag_axis_tol); NaN if the Schur form was not computed.
+  double hamiltonian_axis_distance = std::numeric_limits<double>::quiet_NaN();
+  /// Number of Hamiltonian eigenvalues with negative real part found by dgees (n if Ok).
+  Eigen::Index stable_count = 0;
+  /// Eigenvalues of A - G X (when ok(): all with negative real part); NaN unless ok().
+  Eigen::Matrix<std::complex<double>, N, 1> closed_loop_eigenvalues;
+
+  [[nodiscard]] bool ok() const noexcept { return status == CareStatus::Ok; }
+};
+
+namespace detail {
+constexpr int twice(int n) { return n == Eigen::Dynamic ? Eigen::Dynamic : 2 * n; }
+}  // namespace detail
+
+/// Reusable Schur-method CARE solver (see the file comment for equation and algorithm).
+/// Holds all workspace (Hamiltonian, Schur vectors, LAPACK work arrays, LU and eigen
+/// decompositions, result) as members, sized once in the constructor. For fixed N,
+/// solve_g performs no heap allocation (verified by verify/tests/care/care_alloc_test.cpp);
+/// the dynamic-size solver allocates only in its constructor as well.
+/// Not thread-safe: one solver per thread.
+template <int N = Eigen::Dynamic>
+class CareSolver {
+ public:
+  using Matrix = Eigen::Matrix<double, N, N>;
+  using Result = CareResult<N>;
+
+  /// n: state dimension (must equal N when N is fixed; >= 1).
+  /// Throws std::invalid_argument on a bad n or invalid options (opts.validate()).
+  explicit CareSolver(Eigen::Index n = (N == Eigen::Dynamic ? 1 : N), CareOptions opts = {});
+
+  /// Solves A^T X + X A - X G X + Q = 0 for the stabilizing X. noexcept: never throws,
+  /// never allocates for fixed N; non-finite input -> NonFiniteInput. Does NOT check
+  /// symmetry or definiteness of G and Q (preconditions: G = G^T >= 0, Q = Q^T >= 0;
+  /// use solve_care / solve_care_g for validated input). The returned reference stays
+  /// valid (and is overwritten) until the next call.
+  [[nodiscard]] const Result& solve_g(const Matrix& A, const Matrix& G,
+                                      const Matrix& Q) noexcept;
+
+  [[nodiscard]] Eigen::Index size() const noexcept { return n_; }
+  [[nodiscard]] const CareOptions& options() const noexcept { return opts_; }
+  [[nodiscard]] const Result& result() const noexcept { return result_; }
+
+ private:
+  static constexpr int N2 = detail::twice(N);
+  using Matrix2 = Eigen::Matrix<double, N2, N2>;
+  using Vector2 = Eigen::Matrix<double, N2, 1>;
+
+  const Result& fail(CareStatus status) noexcept;
+
+  Eigen::Index n_;
+  CareOptions opts_;
+  Matrix2 H_;   // Hamiltonian, overwritten by its Schur form
+  Matrix2 U_;   // Schur vectors
+  Vector2 wr_, wi_;
+  Eigen::VectorXd work_;                     // dgees work array (optimal size, from ctor)
+  Eigen::Matrix<int, N2, 1> bwork_;          // dgees LOGICAL work array
+  Matrix Gs_, Qs_;                           // (scaled) G and Q
+  Matrix U11_, XT_, T1_, T2_, T3_;           // U11, X^T, residual terms
+  Eigen::PartialPivLU<Matrix> lu_;
+  Eigen::EigenSolver<Matrix> eig_;
+  Result result_;
+};
+
+// ---------------------------------------------------------------------------------
+// Free functions: validated entry points (offline use).
+
+namespace detail {
+/// Throws std::invalid_argument naming the argument and condition. B/R: pass has_b=false
+/// for the G form (then `BorG` is G, R is ignored).
+void validate_care_input(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                         const Eigen::Ref<const Eigen::MatrixXd>& B,
+                         const Eigen::Ref<const Eigen::MatrixXd>& Q,
+                         const Eigen::Ref<const Eigen::MatrixXd>& R);
+void validate_care_g_input(const Eigen::Ref<const Eigen::MatrixXd>& A,
+                           const Eigen::Ref<const Eigen::MatrixXd>& G,
+                           const Eigen::Ref<const Eigen::MatrixXd>& Q);
+/// G = B R^-1 B^T via a Cholesky factor of R (R validated PD beforehand).
+void form_g(const Eigen::Ref<const Eigen::MatrixXd>& B, const Eigen::Ref<const Eigen::MatrixXd>& R,
+            Eigen::Ref<Eigen::MatrixXd> G);
+}  // namespace detail
+
+/// Stabilizing solution of A^T X + X A - X G X + Q = 0 with G = B R^-1 B^T.
+/// A n-by-n, B n-by-m, Q n-by-n symmetric >= 0, R m-by-m symmetric > 0; any Eigen dense
+/// types (fixed-size or dynamic). Result size follows A's compile-time rows.
+/// Throws std::invalid_argument (argument named) on: non-square A, mismatched dimensions,
+/// non-finite entries, non-symmetric Q or R, Q not PSD, R not PD, invalid options.
+/// Numerical failure (no stabilizing solution, singular U11) -> status, not a throw.
+/// Cost: Schur method, ~25 (2n)^3 flops; allocates.
+template <typename DA, typename DB, typename DQ, typename DR>
+[[nodiscard]] CareResult<DA::RowsAtCompileTime> solve_care(const Eigen::MatrixBase<DA>& A,
+                                                           const Eigen::MatrixBase<DB>& B,
+                                                           const Eigen::MatrixBase<DQ>& Q,
+                                                           const Eigen::MatrixBase<DR>& R,
+                                                           const CareOptions& opts = {});
+
+/// As solve_care with G = B R^-1 B^T given directly (G n-by-n symmetric >= 0).
+/// Throws std::invalid_argument on non-square/mismatched/non-finite input, non-symmetric
+/// or indefinite G or Q, invalid options.
+template <typename DA, typename DG, typename DQ>
+[[nodiscard]] CareResult<DA::RowsAtCompileTime> solve_care_g(const Eigen::MatrixBase<DA>& A,
+                                                             const Eigen::MatrixBase<DG>& G,
+                                                             const Eigen::MatrixBase<DQ>& Q,
+                                                             const CareOptions& opts = {});
+
+// ---------------------------------------------------------------------------------
+// Implementation.
+
+template <int N>
+CareSolver<N>::CareSolver(Eigen::Index n, CareOptions opts) : n_(n), opts_(opts) {
+  opts_.validate();
+  if (n < 1) throw std::invalid_argument("CareSolver: n must be >= 1, got " + std::to_string(n));
+  if (N != Eigen::Dynamic && n != N)
+    throw std::invalid_argument("CareSolver: n must equal the fixed size N=" +
+                                std::to_string(N) + ", got " + std::to_string(n));
+  const Eigen::Index n2 = 2 * n;
+  H_.setZero(n2, n2);
+  U_.setZero(n2, n2);
+  wr_.setZero(n2);
+  wi_.setZero(n2);
+  bwork_.setZero(n2);
+  work_.setZero(detail::dgees_stable_first_lwork(static_cast<int>(n2)));
+  Gs_.setZero(n, n);
+  Qs_.setZero(n, n);
+  U11_.setZero(n, n);
+  XT_.setZero(n, n);
+  T1_.setZero(n, n);
+  T2_.setZero(n, n);
+  T3_.setZero(n, n);
+  lu_ = Eigen::PartialPivLU<Matrix>(n);
+  eig_ = Eigen::EigenSolver<Matrix>(n);
+  result_.X.setZero(n, n);
+  result_.closed_loop_eigenvalues.setZero(n);
+  // Warm-up solve on a trivially stabilizable problem (A = -I, G = I, Q = I) so that
+  // every internal buffer of the Eigen decompositions has its final size before the
+  // first real call (keeps the dynamic-size path allocation-free after construction too).
+  Matrix I = Matrix::Identity(n, n);
+  Matrix minusI = -I;
+  (void)solve_g(minusI, I, I);
+}
+
+template <int N>
+const CareResult<N>& CareSolver<N>::fail(CareStatus status) noexcept {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  result_.status = status;
+  result_.X.setConstant(nan);
+  result_.relative_residual = nan;
+  result_.closed_loop_eigenvalues.setConstant(std::complex<double>(nan, nan));
+  return result_;
+}
+
+template <int N>
+const CareResult<N>& CareSolver<N>::solve_g(const Matrix& A, const Matrix& G,
+                                            const Matrix& Q) noexcept {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  const Eigen::Index n = n_;
+  result_.rcond_u11 = nan;
+  result_.hamiltonian_axis_distance = nan;
+  result_.stable_count = 0;
+  if (A.rows() != n || A.cols() != n || G.rows() != n || G.cols() != n || Q.rows() != n ||
+      Q.cols() != n)
+    return fail(CareStatus::DimensionMismatch);
+  if (!A.allFinite() || !G.allFinite() || !Q.allFinite())
+    return fail(CareStatus::NonFiniteInput);
+
+  // Optional SB02MD-style scaling (SCAL='G'): Q' = Q/s, G' = s G, X = s X'.
+  double s = 1.0;
+  if (opts_.scale) {
+    const double qn = std::sqrt(Q.cwiseAbs().colwise().sum().maxCoeff());
+    const double gn = std::sqrt(G.cwiseAbs().colwise().sum().maxCoeff());
+    if (qn > gn && gn > 0.0) s = qn / gn;
+  }
+  Gs_ = G * s;
+  Qs_ = Q / s;
+
+  // Hamiltonian H = [A -G; -Q -A^T].
+  H_.topLeftCorner(n, n) = A;
+  H_.topRightCorner(n, n) = -Gs_;
+  H_.bottomLeftCorner(n, n) = -Qs_;
+  H_.bottomRightCorner(n, n) = -A.transpose();
+  const double hnorm = H_.norm();
+
+  // Ordered real Schur form, stable eigenvalues first.
+  int sdim = 0;
+  const int n2 = static_cast<int>(2 * n);
+  const int info = detail::dgees_stable_first(n2, H_.data(), n2, &sdim, wr_.data(), wi_.data(),
+                                               U_.data(), n2, work_.data(),
+                                               static_cast<int>(work_.size()), bwork_.data());
+  if (info == n2 + 2) return fail(CareStatus::NoStabilizingSolution);
+  if (info != 0) return fail(CareStatus::SchurFailed);
+  result_.stable_count = sdim;
+  result_.hamiltonian_axis_distance =
+      hnorm > 0.0 ? wr_.head(n2).cwiseAbs().minCoeff() / hnorm : 0.0;
+  if (!(result_.hamiltonian_axis_distance > opts_.imag_axis_tol) || sdim != n)
+    return fail(CareStatus::NoStabilizingSolution);
+
+  // X U11 = U21  <=>  U11^T X^T = U21^T  (LU of U11; transposed solve).
+  U11_ = U_.topLeftCorner(n, n);
+  lu_.compute(U11_);
+  result_.rcond_u11 = lu_.rcond();
+  if (!(result_.rcond_u11 >= opts_.rcond_min)) return fail(CareStatus::SingularU11);
+  T1_ = U_.bottomLeftCorner(n, n).transpose();  // U21^T
+  XT_.noalias() = lu_.transpose().solve(T1_);
+  Matrix& X = result_.X;
+  X = (XT_ + XT_.transpose()) * (0.5 * s);  // symmetrize and undo the scaling
+  if (!X.allFinite()) return fail(CareStatus::SingularU11);
+
+  // Relative residual with the original data.
+  T1_.noalias() = A.transpose() * X;
+  T2_.noalias() = G * X;
+  T3_.noalias() = X * T2_;  // X G X
+  const double denom = 2.0 * T1_.norm() + T3_.norm() + Q.norm();  // ||X A|| = ||A^T X||
+  U11_ = T1_ + T1_.transpose() - T3_ + Q;
+  result_.relative_residual = denom > 0.0 ? U11_.norm() / denom : 0.0;
+
+  // Closed loop A - G X.
+  U11_ = A - T2_;
+  eig_.compute(U11_, /*computeEigenvectors=*/false);
+  if (eig_.info() != Eigen::Success) return fail(CareStatus::SchurFailed);
+  result_.closed_loop_eigenvalues = eig_.eigenvalues();
+  if (!(result_.closed_loop_eigenvalues.real().maxCoeff() < 0.0))
+    return fail(CareStatus::NoStabilizingSolution);
+  result_.status = CareStatus::Ok;
+  return result_;
+}
+
+template <typename DA, typename DB, typename DQ, typename DR>
+CareResult<DA::RowsAtCompileTime> solve_care(const Eigen::MatrixBase<DA>& A,
+                                             const Eigen::MatrixBase<DB>& B,
+                                             const Eigen::MatrixBase<DQ>& Q,
+                                             const Eigen::MatrixBase<DR>& R,
+                                             const CareOptions& opts) {
+  constexpr int N = DA::RowsAtCompileTime;
+  opts.validate();
+  const Eigen::MatrixXd Ad = A, Bd = B, Qd = Q, Rd = R;
+  detail::validate_care_input(Ad, Bd, Qd, Rd);
+  Eigen::MatrixXd Gd(Ad.rows(), Ad.rows());
+  detail::form_g(Bd, Rd, Gd);
+  CareSolver<N> solver(Ad.rows(), opts);
+  const Eigen::Matrix<double, N, N> Af = Ad, Gf = Gd, Qf = Qd;
+  return solver.solve_g(Af, Gf, Qf);
+}
+
+template <typename DA, typename DG, typename DQ>
+CareResult<DA::RowsAtCompileTime> solve_care_g(const Eigen::MatrixBase<DA>& A,
+                                               const Eigen::MatrixBase<DG>& G,
+                                               const Eigen::MatrixBase<DQ>& Q,
+                                               const CareOptions& opts) {
+  constexpr int N = DA::RowsAtCompileTime;
+  opts.validate();
+  const Eigen::MatrixXd Ad = A, Gd = G, Qd = Q;
+  detail::validate_care_g_input(Ad, Gd, Qd);
+  CareSolver<N> solver(Ad.rows(), opts);
+  const Eigen::Matrix<double, N, N> Af = Ad, Gf = Gd, Qf = Qd;
+  return solver.solve_g(Af, Gf, Qf);
+}
+
+}  // namespace thetad

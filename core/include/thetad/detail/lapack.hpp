@@ -1,0 +1,33 @@
+// thetad/detail/lapack.hpp -- thin, noexcept, non-template wrappers around the few
+// LAPACK routines the header-only solver templates need. They are defined in
+// core/src/lapack.cpp so that LAPACK stays a PRIVATE dependency of thetad::core
+// (the Fortran prototypes live in the internal header core/src/lapack_fortran.hpp).
+// Every wrapper works on caller-provided storage and never allocates.
+#pragma once
+
+namespace thetad::detail {
+
+/// Optimal LWORK of dgees_(JOBVS='V', SORT='S') for an n-by-n matrix (workspace query,
+/// LWORK = -1). Returns at least 3n and at least 1.
+[[nodiscard]] int dgees_stable_first_lwork(int n) noexcept;
+
+/// Ordered real Schur form A = VS * T * VS^T with all eigenvalues of negative real part
+/// first: LAPACK dgees_(JOBVS='V', SORT='S', SELECT = "Re(lambda) < 0").
+/// On exit `a` holds T, `vs` the orthogonal Schur vectors, `*sdim` the number of selected
+/// (stable) eigenvalues, (wr, wi) the eigenvalues in Schur order. `work` has `lwork`
+/// doubles (see dgees_stable_first_lwork), `bwork` n ints (Fortran LOGICAL).
+/// Returns dgees's INFO: 0 ok; 1..n QR failed; n+1 reordering failed; n+2 roundoff
+/// changed the selected set after reordering.
+[[nodiscard]] int dgees_stable_first(int n, double* a, int lda, int* sdim, double* wr,
+                                     double* wi, double* vs, int ldvs, double* work,
+                                     int lwork, int* bwork) noexcept;
+
+/// Real Sylvester equation with quasi-triangular coefficients (LAPACK dtrsyl_):
+/// op(A)*X + isgn*X*op(B) = scale*C, A m-by-m, B n-by-n in real Schur form,
+/// op = 'N' or 'T'. C is overwritten with X; returns INFO (1 = A and -isgn*B have
+/// close eigenvalues; perturbed values were used).
+[[nodiscard]] int dtrsyl(char trana, char tranb, int isgn, int m, int n, const double* a,
+                         int lda, const double* b, int ldb, double* c, int ldc,
+                         double* scale) noexcept;
+
+}  // namespace thetad::detail
