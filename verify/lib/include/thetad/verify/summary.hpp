@@ -1,0 +1,88 @@
+// Aggregation of a campaign's per-run metrics into summary.json and timing.json.
+//
+// Pure functions of the per-run records: the result depends only on the set of
+// records (keyed by scenario, controller and run index), never on the order in
+// which runs finished, so a campaign's summary.json is byte-identical for any
+// --jobs. Wall-clock quantities (controller time per cycle) are kept out of
+// summary.json and go to timing.json. The schema is documented in verify/README.md.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace thetad::verify {
+
+/// How a metric ranks runs and controllers.
+enum class MetricDirection {
+  LowerIsBetter,  ///< errors, rates, torques, oscillation, saturation time, divergence (the default)
+  Neutral,        ///< informational (e.g. time to cutoff): no worst, no score
+};
+
+/// Direction of a flattened metric name (see flatten_metrics). Names containing
+/// "cutoff", "duration", "final_time", "samples", "cycles" or "has_" are Neutral.
+[[nodiscard]] MetricDirection metric_direction(std::string_view name);
+
+/// True for wall-clock metrics (names containing "per_cycle", "cycle_time",
+/// "wall", "_ns", "_us" or "timing"); they are moved to timing.json.
+[[nodiscard]] bool is_timing_metric(std::string_view name);
+
+/// True for the metrics that pick a scenario's worst run: max Euler errors
+/// (names containing "euler" and "max").
+[[nodiscard]] bool is_primary_metric(std::string_view name);
+
+/// Flattens a metrics JSON value into (name, value) leaves: nested object keys
+/// are joined with '.', array elements get ".0", ".1", ... (".roll", ".pitch",
+/// ".yaw" for 3-element arrays), booleans become 0/1, strings and nulls are
+/// skipped, non-finite numbers are kept (they rank as worst).
+[[nodiscard]] std::vector<std::pair<std::string, double>> flatten_metrics(const nlohmann::json& metrics);
+
+/// One finished run.
+struct RunRecord {
+  std::size_t scenario = 0;    ///< index into the campaign's scenario list
+  std::size_t controller = 0;  ///< index into the campaign's controller list
+  int run = 0;                 ///< Monte Carlo run index, 0-based
+  std::uint64_t seed = 0;      ///< derive_seed(campaign seed, scenario ID, run)
+  bool passed = false;         ///< all of the scenario's criteria met
+  nlohmann::json metrics;      ///< to_json(Metrics) of the run
+  std::vector<std::string> failed_criteria;  ///< names of the criteria not met
+  double simulated_seconds = 0.0;  ///< simulated flight time of the run
+  double wall_seconds = 0.0;       ///< wall time of the run (timing.json only)
+};
+
+/// A scenario as the summary describes it.
+struct ScenarioInfo {
+  std::string id;      ///< "S01"
+  std::string name;    ///< short name
+  std::string family;  ///< e.g. "nominal", "engine", "effector", "wind", "dispersion", "combined"
+};
+
+/// The campaign configuration echoed in the summary.
+struct SummaryConfig {
+  std::uint64_t seed = 0;
+  int runs = 0;
+  std::vector<std::string> controllers;
+  std::vector<ScenarioInfo> scenarios;
+  std::string catalog_dir;
+  std::string catalog_fingerprint;  ///< e.g. "fnv1a64:0123456789abcdef"
+  std::string tool_version;         ///< THETAD_VERSION
+  std::string seed_derivation;      ///< text description of derive_seed
+};
+
+/// Builds summary.json (schema "thetad.campaign.summary/1"). `records` must hold
+/// every (scenario, controller, run) exactly once; throws std::invalid_argument otherwise.
+[[nodiscard]] nlohmann::json build_summary(const SummaryConfig& config, const std::vector<RunRecord>& records);
+
+/// Builds timing.json (schema "thetad.campaign.timing/1") from the timing
+/// metrics of the records plus the campaign's wall time and simulated time.
+[[nodiscard]] nlohmann::json build_timing(const SummaryConfig& config, const std::vector<RunRecord>& records,
+                                          double wall_seconds, int jobs);
+
+/// The median (mean of the two middle values for an even count); NaN if empty.
+[[nodiscard]] double median(std::vector<double> values);
+
+}  // namespace thetad::verify

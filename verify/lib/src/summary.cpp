@@ -1,0 +1,287 @@
+#include "thetad/verify/summary.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+namespace thetad::verify {
+using nlohmann::json;
+
+namespace {
+bool contains(std::string_view s, std::string_view part) { return s.find(part) != std::string_view::npos; }
+
+void flatten_into(const json& j, const std::string& prefix, std::vector<std::pair<std::string, double>>& out) {
+  auto join = [&](const std::string& key) { return prefix.empty() ? key : prefix + "." + key; };
+  if (j.is_object()) {
+    for (const auto& [key, value] : j.items()) flatten_into(value, join(key), out);
+  } else if (j.is_array()) {
+    static const char* const kAxes[] = {"roll", "pitch", "yaw"};
+    for (std::size_t i = 0; i < j.size(); ++i) {
+      flatten_into(j[i], join(j.size() == 3 ? std::string(kAxes[i]) : std::to_string(i)), out);
+    }
+  } else if (j.is_boolean()) {
+    out.emplace_back(prefix, j.get<bool>() ? 1.0 : 0.0);
+  } else if (j.is_number()) {
+    out.emplace_back(prefix, j.get<double>());
+  }
+}
+
+// Ordering that puts NaN above +inf: a non-finite metric is the worst possible.
+double rank_value(double v) { return std::isnan(v) ? std::numeric_limits<double>::infinity() : v; }
+bool worse(double a, double b) {
+  const double ra = rank_value(a), rb = rank_value(b);
+  if (ra != rb) return ra > rb;
+  return std::isnan(a) && !std::isnan(b);
+}
+
+// JSON cannot hold NaN/inf; they are written as null with a flag elsewhere.
+json number_or_null(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+
+struct Stats {
+  double min = 0, median = 0, max = 0;
+};
+Stats stats_of(std::vector<double> v) {
+  Stats s;
+  std::sort(v.begin(), v.end(), [](double a, double b) { return worse(b, a); });
+  s.min = v.front();
+  s.max = v.back();
+  s.median = median(v);
+  return s;
+}
+
+std::string hex_seed(std::uint64_t seed) { return fmt::format("{:016x}", seed); }
+}  // namespace
+
+MetricDirection metric_direction(std::string_view name) {
+  for (std::string_view n : {"cutoff", "duration", "final_time", "samples", "cycles", "has_"}) {
+    if (contains(name, n)) return MetricDirection::Neutral;
+  }
+  return MetricDirection::LowerIsBetter;
+}
+
+bool is_timing_metric(std::string_view name) {
+  for (std::string_view n : {"per_cycle", "cycle_time", "wall", "_ns", "_us", "timing"}) {
+    if (contains(name, n)) return true;
+  }
+  return false;
+}
+
+bool is_primary_metric(std::string_view name) { return contains(name, "euler") && contains(name, "max"); }
+
+std::vector<std::pair<std::string, double>> flatten_metrics(const json& metrics) {
+  std::vector<std::pair<std::string, double>> out;
+  flatten_into(metrics, "", out);
+  return out;
+}
+
+double median(std::vector<double> values) {
+  if (values.empty()) return std::nan("");
+  std::sort(values.begin(), values.end(), [](double a, double b) { return worse(b, a); });
+  const std::size_t n = values.size();
+  return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+json build_summary(const SummaryConfig& config, const std::vector<RunRecord>& records) {
+  const std::size_t ns = config.scenarios.size(), nc = config.controllers.size();
+  const auto nr = static_cast<std::size_t>(config.runs);
+  if (config.runs <= 0) throw std::invalid_argument("build_summary: config.runs must be > 0");
+  if (records.size() != ns * nc * nr) {
+    throw std::invalid_argument(fmt::format("build_summary: records: expected {} runs, got {}", ns * nc * nr,
+                                            records.size()));
+  }
+  // Index records by (scenario, controller, run); each exactly once.
+  std::vector<const RunRecord*> grid(ns * nc * nr, nullptr);
+  for (const auto& r : records) {
+    if (r.scenario >= ns || r.controller >= nc || r.run < 0 || static_cast<std::size_t>(r.run) >= nr) {
+      throw std::invalid_argument("build_summary: records: index out of range");
+    }
+    auto& slot = grid[(r.scenario * nc + r.controller) * nr + static_cast<std::size_t>(r.run)];
+    if (slot != nullptr) throw std::invalid_argument("build_summary: records: duplicate run");
+    slot = &r;
+  }
+  auto at = [&](std::size_t s, std::size_t c, std::size_t k) { return grid[(s * nc + c) * nr + k]; };
+
+  json out;
+  out["schema"] = "thetad.campaign.summary/1";
+  out["config"] = {{"seed", config.seed},
+                   {"runs", config.runs},
+                   {"controllers", config.controllers},
+                   {"scenarios", json::array()},
+                   {"catalog", {{"dir", config.catalog_dir}, {"fingerprint", config.catalog_fingerprint},
+                                {"scenario_count", ns}}},
+                   {"tool_version", config.tool_version},
+                   {"seed_derivation", config.seed_derivation}};
+  for (const auto& s : config.scenarios) out["config"]["scenarios"].push_back(s.id);
+
+  // Per-controller totals accumulated across scenarios.
+  struct Totals {
+    std::size_t runs = 0, passed = 0, scenarios_all_passed = 0, wins = 0;
+    std::map<std::string, std::pair<double, std::string>> worst;  // metric -> (value, scenario)
+  };
+  std::vector<Totals> totals(nc);
+  std::map<std::string, MetricDirection> directions;
+
+  json scenarios = json::array();
+  for (std::size_t s = 0; s < ns; ++s) {
+    const auto& info = config.scenarios[s];
+    json js = {{"id", info.id}, {"name", info.name}, {"family", info.family}, {"controllers", json::object()}};
+    // metric -> per-controller worst value (for the score)
+    std::map<std::string, std::vector<double>> worst_by_controller;
+    std::vector<double> pass_rates(nc, 0.0);
+    for (std::size_t c = 0; c < nc; ++c) {
+      std::map<std::string, std::vector<double>> values;
+      std::size_t passed = 0;
+      std::size_t worst_run = 0;
+      double worst_primary = -std::numeric_limits<double>::infinity();
+      bool worst_failed = false;
+      std::map<std::string, std::size_t> failed_criteria;
+      for (std::size_t k = 0; k < nr; ++k) {
+        const RunRecord& r = *at(s, c, k);
+        if (r.passed) ++passed;
+        for (const auto& name : r.failed_criteria) ++failed_criteria[name];
+        double primary = -std::numeric_limits<double>::infinity();
+        for (const auto& [name, value] : flatten_metrics(r.metrics)) {
+          if (is_timing_metric(name)) continue;
+          values[name].push_back(value);
+          if (is_primary_metric(name) && worse(value, primary)) primary = value;
+        }
+        // Worst run: a failed run beats a passed one, then the larger max Euler
+        // error; ties keep the lower run index.
+        const bool failed = !r.passed;
+        if (k == 0 || (failed && !worst_failed) || (failed == worst_failed && worse(primary, worst_primary))) {
+          worst_run = k;
+          worst_primary = primary;
+          worst_failed = failed;
+        }
+      }
+      const RunRecord& wr = *at(s, c, worst_run);
+      json jc;
+      jc["runs"] = nr;
+      jc["passed"] = passed;
+      jc["pass_rate"] = static_cast<double>(passed) / static_cast<double>(nr);
+      jc["worst_run"] = {{"run", worst_run}, {"seed", wr.seed}, {"seed_hex", hex_seed(wr.seed)},
+                         {"passed", wr.passed}, {"failed_criteria", wr.failed_criteria}};
+      jc["failed_criteria"] = failed_criteria;
+      json jm = json::object();
+      for (auto& [name, v] : values) {
+        const MetricDirection dir = metric_direction(name);
+        directions[name] = dir;
+        const bool any_nonfinite = std::any_of(v.begin(), v.end(), [](double x) { return !std::isfinite(x); });
+        const Stats st = stats_of(v);
+        json m = {{"median", number_or_null(st.median)}, {"min", number_or_null(st.min)},
+                  {"max", number_or_null(st.max)}};
+        if (dir == MetricDirection::LowerIsBetter) {
+          m["worst"] = number_or_null(st.max);
+          auto& wbc = worst_by_controller[name];
+          wbc.resize(nc, std::nan(""));
+          wbc[c] = st.max;
+          auto& tw = totals[c].worst[name];
+          if (tw.second.empty() || worse(st.max, tw.first)) tw = {st.max, info.id};
+        }
+        if (any_nonfinite) m["non_finite"] = true;
+        jm[name] = std::move(m);
+      }
+      jc["metrics"] = std::move(jm);
+      pass_rates[c] = jc["pass_rate"].get<double>();
+      totals[c].runs += nr;
+      totals[c].passed += passed;
+      if (passed == nr) ++totals[c].scenarios_all_passed;
+      js["controllers"][config.controllers[c]] = std::move(jc);
+    }
+    // Side-by-side score: the best controller(s) on each metric, judged on the
+    // worst value over the runs (robustness), and on pass rate.
+    json score = json::object();
+    auto best_of = [&](const std::vector<double>& v, bool higher_better) {
+      json best = json::array();
+      double ref = higher_better ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
+      for (std::size_t c = 0; c < nc; ++c) {
+        if (!std::isfinite(v[c])) continue;
+        if (higher_better ? v[c] > ref : v[c] < ref) ref = v[c];
+      }
+      for (std::size_t c = 0; c < nc; ++c) {
+        if (std::isfinite(v[c]) && v[c] == ref) best.push_back(config.controllers[c]);
+      }
+      return best;
+    };
+    score["pass_rate"] = best_of(pass_rates, true);
+    for (const auto& [name, v] : worst_by_controller) score[name] = best_of(v, false);
+    for (const auto& [name, best] : score.items()) {
+      if (name == "pass_rate") continue;
+      for (const auto& b : best) {
+        const auto it = std::find(config.controllers.begin(), config.controllers.end(), b.get<std::string>());
+        ++totals[static_cast<std::size_t>(it - config.controllers.begin())].wins;
+      }
+    }
+    js["best"] = std::move(score);
+    scenarios.push_back(std::move(js));
+  }
+  out["scenarios"] = std::move(scenarios);
+
+  json jt = json::object();
+  for (std::size_t c = 0; c < nc; ++c) {
+    const Totals& t = totals[c];
+    json w = json::object();
+    for (const auto& [name, vs] : t.worst) w[name] = {{"value", number_or_null(vs.first)}, {"scenario", vs.second}};
+    jt[config.controllers[c]] = {{"runs", t.runs},
+                                 {"passed", t.passed},
+                                 {"pass_rate", t.runs == 0 ? 0.0 : static_cast<double>(t.passed) / static_cast<double>(t.runs)},
+                                 {"scenarios_all_passed", t.scenarios_all_passed},
+                                 {"metric_wins", t.wins},
+                                 {"worst", std::move(w)}};
+  }
+  out["controllers"] = std::move(jt);
+  json jd = json::object();
+  for (const auto& [name, d] : directions) jd[name] = d == MetricDirection::Neutral ? "neutral" : "lower_is_better";
+  out["metric_directions"] = std::move(jd);
+  return out;
+}
+
+json build_timing(const SummaryConfig& config, const std::vector<RunRecord>& records, double wall_seconds, int jobs) {
+  const std::size_t nc = config.controllers.size();
+  struct Acc {
+    std::map<std::string, std::vector<double>> values;
+    double sim = 0.0, wall = 0.0;
+    std::size_t runs = 0;
+  };
+  std::vector<Acc> acc(nc);
+  for (const auto& r : records) {
+    if (r.controller >= nc) throw std::invalid_argument("build_timing: records: controller index out of range");
+    Acc& a = acc[r.controller];
+    for (const auto& [name, value] : flatten_metrics(r.metrics)) {
+      if (is_timing_metric(name)) a.values[name].push_back(value);
+    }
+    a.sim += r.simulated_seconds;
+    a.wall += r.wall_seconds;
+    ++a.runs;
+  }
+  json out;
+  out["schema"] = "thetad.campaign.timing/1";
+  out["note"] = "wall-clock measurements; not reproducible, hence not in summary.json";
+  out["jobs"] = jobs;
+  out["wall_seconds"] = wall_seconds;
+  json jc = json::object();
+  for (std::size_t c = 0; c < nc; ++c) {
+    const Acc& a = acc[c];
+    json m = json::object();
+    for (const auto& [name, v] : a.values) {
+      if (v.empty()) continue;
+      const double mx = *std::max_element(v.begin(), v.end());
+      m[name] = {{"median", number_or_null(median(v))}, {"max", number_or_null(mx)}};
+    }
+    jc[config.controllers[c]] = {
+        {"runs", a.runs},
+        {"simulated_seconds", a.sim},
+        {"run_wall_seconds", a.wall},
+        {"simulated_seconds_per_wall_second", a.wall > 0 ? json(a.sim / a.wall) : json(nullptr)},
+        {"metrics", std::move(m)}};
+  }
+  out["controllers"] = std::move(jc);
+  return out;
+}
+
+}  // namespace thetad::verify
