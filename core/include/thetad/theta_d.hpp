@@ -1,0 +1,422 @@
+// thetad/theta_d.hpp -- the theta-D suboptimal nonlinear controller: design, synthesis,
+// online law (Xin & Balakrishnan; Drake, Xin & Balakrishnan, JGCD 2004, Sec. II).
+//
+// System (SDC form, sdc_model.hpp): x' = F(x,t) x + B(x,t) u, cost 1/2 int x^T Q x + u^T R u.
+// Design inputs (ThetaDDesign): Q >= 0, R > 0 (or the model's scheduled G), constant A0,
+// g0 with (A0, g0) stabilizable, the number of correction terms K, and per term (k_i, a_i).
+// Write A~ = F(x,t) - A0, g~ = B(x,t) - g0, G0 = g0 R^-1 g0^T, and
+//   M1 = g0 R^-1 g~^T + g~ R^-1 g0^T,   M2 = g~ R^-1 g~^T          (theta cancels, Remark 1)
+//
+// Offline (constructor, "synthesize"):
+//   T0 = CARE(A0, G0, Q):  T0 A0 + A0^T T0 - T0 G0 T0 + Q = 0               Eq. (11)
+//   Acl = A0 - G0 T0 must be Hurwitz; L(T) = T Acl + Acl^T T is inverted once
+//   (LyapunovOperator, "one matrix inverse").
+// Online, per call, for i = 1..K                                      Eqs. (12)-(14), (18)-(20)
+//   W_i = -(T_{i-1} A~ + A~^T T_{i-1}) + sum_{j=0}^{i-1} T_j M1 T_{i-1-j}
+//         + sum_{j=0}^{i-2} T_j M2 T_{i-2-j} + sum_{j=1}^{i-1} T_j G0 T_{i-j}
+//   T_i = L^-1( eps_i(t) W_i ),   eps_i(t) = 1 - k_i exp(-a_i t)            Eq. (20)
+//   P(x,t) = T0 + T1 + ... + TK,  u = -R^-1 B(x,t)^T P(x,t) x               Eqs. (15), (33)-(34)
+// The perturbation D_i of Eq. (18) makes the right-hand side of Eqs. (12)-(14) equal to
+// eps_i times the undamped one (Eq. 19). NOTE: the paper's Eq. (38) prints D_i with a
+// "+T A~ - A~^T T" sign pattern that contradicts Eqs. (16)-(18); this code implements
+// the general pattern of Eqs. (16)-(20) (DESIGN.md §3), not Eq. (38).
+// With k_i = 0 the series is the perturbation expansion of the SDRE solution around A0,
+// so ||P - P_SDRE|| = O(||A~, g~||^{K+1}) (verified in verify/tests/theta_d/).
+//
+// K = 0 is allowed and gives the fixed-gain LQR u = -R^-1 B(x,t)^T T0 x -- the
+// "LQR with T0 only" baseline of DESIGN §8 (what theta-D adds over a fixed gain).
+//
+// Cost per call (n states, m inputs): K Lyapunov solves ((n(n+1)/2)^2 each) plus
+// (2 + ~(3/2)(i-1)) n^3 products for term i (more with g~ != 0). Online path: noexcept,
+// no heap allocation (all workspace is sized in the constructor), non-finite input ->
+// ControlStatus.
+#pragma once
+
+#include <Eigen/Cholesky>
+#include <Eigen/Core>
+#include <Eigen/Eigenvalues>
+
+#include <cmath>
+#include <cstddef>
+#include <limits>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "thetad/care.hpp"
+#include "thetad/lyapunov_operator.hpp"
+#include "thetad/sdc_model.hpp"
+
+namespace thetad {
+
+/// How the cost weight on u enters (see sdc_model.hpp).
+enum class InputForm {
+  ConstantR,   ///< R is the design's constant matrix; u = -R^-1 B(x,t)^T P x.
+  ScheduledG,  ///< The model schedules R(t) so that B R^-1 B^T = model.G() is constant
+               ///< (paper Sec. IV, the RLV); requires a ScheduledGModel. R, g0 unused.
+};
+
+/// Outcome of one online call of a controller (theta-D, LQR or SDRE).
+/// When the status is not Ok the outputs are set to a documented safe value (each
+/// controller says which); they are never left uninitialized or NaN.
+enum class ControlStatus {
+  Ok,               ///< u / P computed from the control law.
+  NonFiniteInput,   ///< x or t has a NaN/Inf entry.
+  NonFiniteModel,   ///< The model returned a non-finite F(x,t) or B(x,t).
+  NonFiniteResult,  ///< The series or the control came out non-finite (overflow).
+  RiccatiFailed,    ///< SDRE only: the online CARE solve failed (see its diagnostics).
+};
+
+/// Name of a status ("Ok", "NonFiniteInput", ...).
+[[nodiscard]] const char* to_string(ControlStatus status) noexcept;
+
+/// Design of a theta-D controller for a model with N states and M inputs.
+template <int N, int M>
+struct ThetaDDesign {
+  using StateMatrix = Eigen::Matrix<double, N, N>;
+  using InputMatrix = Eigen::Matrix<double, N, M>;
+  using InputWeight = Eigen::Matrix<double, M, M>;
+
+  StateMatrix Q;                          ///< state weight (Eq. 2), symmetric >= 0
+  InputWeight R;                          ///< input weight (Eq. 2), symmetric > 0 (ConstantR)
+  StateMatrix A0;                         ///< constant part of F (Eq. 7); paper: F(x0) (Eq. 31)
+  InputMatrix g0;                         ///< constant part of B (Eq. 7) (ConstantR only)
+  InputForm input_form = InputForm::ConstantR;
+  int terms = 2;                          ///< K, number of correction terms T1..TK (>= 0)
+  std::vector<double> k;                  ///< k_i, i = 1..K (Eq. 20), finite
+  std::vector<double> a;                  ///< a_i, i = 1..K (Eq. 20), finite, >= 0
+  CareOptions care{};                     ///< options of the offline CARE for T0
+  LyapunovOperatorOptions lyapunov{};     ///< options of the Lyapunov operator
+
+  /// Checks internal consistency. @throws std::invalid_argument naming the field and the
+  /// violated condition: Q/A0 not square or of different sizes or empty; non-finite
+  /// entries; Q not symmetric or not PSD; terms < 0; k/a sizes != terms; a_i < 0 or
+  /// non-finite k_i/a_i; and for ConstantR: g0 rows != n, R not m x m (m = g0 cols),
+  /// R not symmetric or not positive definite. Invalid care/lyapunov options.
+  void validate() const;
+};
+
+namespace detail {
+[[noreturn]] void throw_invalid(const std::string& what);
+double symmetry_tolerance(double norm) noexcept;
+
+template <class Mat>
+void check_finite(const Mat& m, const char* name) {
+  if (!m.allFinite()) throw_invalid(std::string("ThetaDDesign.") + name + " has a non-finite entry");
+}
+template <class Mat>
+void check_symmetric(const Mat& m, const char* name) {
+  if (!((m - m.transpose()).cwiseAbs().maxCoeff() <= symmetry_tolerance(m.cwiseAbs().maxCoeff())))
+    throw_invalid(std::string("ThetaDDesign.") + name + " must be symmetric");
+}
+}  // namespace detail
+
+template <int N, int M>
+void ThetaDDesign<N, M>::validate() const {
+  using detail::throw_invalid;
+  const Eigen::Index n = Q.rows();
+  if (n < 1 || Q.cols() != n)
+    throw_invalid("ThetaDDesign.Q must be square and non-empty, got " + std::to_string(Q.rows()) +
+                  "x" + std::to_string(Q.cols()));
+  if (A0.rows() != n || A0.cols() != n)
+    throw_invalid("ThetaDDesign.A0 must be " + std::to_string(n) + "x" + std::to_string(n) +
+                  " (the size of Q), got " + std::to_string(A0.rows()) + "x" +
+                  std::to_string(A0.cols()));
+  detail::check_finite(Q, "Q");
+  detail::check_finite(A0, "A0");
+  detail::check_symmetric(Q, "Q");
+  {
+    Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd(Q), Eigen::EigenvaluesOnly);
+    const double tol = 1e3 * std::numeric_limits<double>::epsilon() * std::max(1.0, Q.norm());
+    if (!(es.eigenvalues().minCoeff() >= -tol))
+      throw_invalid("ThetaDDesign.Q must be positive semidefinite, min eigenvalue " +
+                    std::to_string(es.eigenvalues().minCoeff()));
+  }
+  if (input_form == InputForm::ConstantR) {
+    if (g0.rows() != n || g0.cols() < 1)
+      throw_invalid("ThetaDDesign.g0 must have " + std::to_string(n) +
+                    " rows and >= 1 column, got " + std::to_string(g0.rows()) + "x" +
+                    std::to_string(g0.cols()));
+    const Eigen::Index m = g0.cols();
+    if (R.rows() != m || R.cols() != m)
+      throw_invalid("ThetaDDesign.R must be " + std::to_string(m) + "x" + std::to_string(m) +
+                    " (columns of g0), got " + std::to_string(R.rows()) + "x" +
+                    std::to_string(R.cols()));
+    detail::check_finite(g0, "g0");
+    detail::check_finite(R, "R");
+    detail::check_symmetric(R, "R");
+    Eigen::LLT<Eigen::MatrixXd> llt{Eigen::MatrixXd(R)};
+    if (llt.info() != Eigen::Success) throw_invalid("ThetaDDesign.R must be positive definite");
+  }
+  if (terms < 0) throw_invalid("ThetaDDesign.terms must be >= 0, got " + std::to_string(terms));
+  if (k.size() != static_cast<std::size_t>(terms))
+    throw_invalid("ThetaDDesign.k must have `terms` = " + std::to_string(terms) +
+                  " entries, got " + std::to_string(k.size()));
+  if (a.size() != static_cast<std::size_t>(terms))
+    throw_invalid("ThetaDDesign.a must have `terms` = " + std::to_string(terms) +
+                  " entries, got " + std::to_string(a.size()));
+  for (int i = 0; i < terms; ++i) {
+    if (!std::isfinite(k[static_cast<std::size_t>(i)]))
+      throw_invalid("ThetaDDesign.k[" + std::to_string(i) + "] must be finite");
+    const double ai = a[static_cast<std::size_t>(i)];
+    if (!(std::isfinite(ai) && ai >= 0.0))
+      throw_invalid("ThetaDDesign.a[" + std::to_string(i) + "] must be finite and >= 0, got " +
+                    std::to_string(ai));
+  }
+  care.validate();
+  lyapunov.validate();
+}
+
+/// The theta-D controller for an SDC model (see the file comment for the equations).
+///
+/// Construction = synthesis (offline): validates the design against the model, solves
+/// T0 = CARE(A0, G0, Q) (Eq. 11), checks Acl = A0 - G0 T0 Hurwitz and builds the
+/// LyapunovOperator once. Online: control() / gain() run the recursion of Eqs. (12)-(14)
+/// with the (18)-(20) damping for the given K, noexcept and without heap allocation.
+///
+/// The controller holds its own copy of the model; per-cycle model data (the RLV's
+/// inertia and sensed attitude) are set through model() before each call.
+/// Not thread-safe (internal workspace): one controller per thread.
+template <SdcModel Model>
+class ThetaDController {
+ public:
+  static constexpr int N = Model::kStates;
+  static constexpr int M = Model::kInputs;
+  using Design = ThetaDDesign<N, M>;
+  using StateVector = typename Model::StateVector;
+  using InputVector = typename Model::InputVector;
+  using StateMatrix = typename Model::StateMatrix;
+  using InputMatrix = typename Model::InputMatrix;
+  using InputWeight = typename Model::InputWeight;
+
+  /// Synthesizes the controller.
+  /// @throws std::invalid_argument on a bad design (Design::validate), sizes that do not
+  ///   match the model (Q n x n, g0 n x m, R m x m), ScheduledG with a model that is not a
+  ///   ScheduledGModel, no stabilizing T0 (CARE status, e.g. (A0, g0) not stabilizable),
+  ///   or an Acl that is not Hurwitz / near-singular for the Lyapunov operator.
+  ThetaDController(const Model& model, const Design& design);
+
+  /// u = -R^-1 B(x,t)^T P(x,t) x (Eqs. 15, 33). noexcept, no heap allocation.
+  /// On a status other than Ok, u is set to zero (no actuation) and the stored terms
+  /// T(i), i >= 1, are not meaningful.
+  [[nodiscard]] ControlStatus control(const StateVector& x, double t, InputVector& u) noexcept;
+
+  /// P(x,t) = T0 + ... + TK (Eq. 34). noexcept, no heap allocation.
+  /// On a status other than Ok, P is set to T0 (the fixed-gain LQR value).
+  [[nodiscard]] ControlStatus gain(const StateVector& x, double t, StateMatrix& P) noexcept;
+
+  /// T0 of Eq. (11) (constant).
+  [[nodiscard]] const StateMatrix& T0() const noexcept { return T_[0]; }
+  /// T_i of the last successful control()/gain() call, 0 <= i <= terms()
+  /// (T(0) = T0). @throws std::out_of_range for i outside [0, terms()].
+  [[nodiscard]] const StateMatrix& T(int i) const;
+  /// eps_i(t) = 1 - k_i exp(-a_i t), i = 1..terms() (Eq. 20); unchecked index.
+  [[nodiscard]] double epsilon(int i, double t) const noexcept {
+    const auto j = static_cast<std::size_t>(i - 1);
+    return 1.0 - design_.k[j] * std::exp(-design_.a[j] * t);
+  }
+  [[nodiscard]] int terms() const noexcept { return design_.terms; }
+  /// Acl = A0 - G0 T0.
+  [[nodiscard]] const StateMatrix& closed_loop_matrix() const noexcept { return lyap_.closed_loop_matrix(); }
+  /// G0 = g0 R^-1 g0^T (ConstantR) or model.G() (ScheduledG).
+  [[nodiscard]] const StateMatrix& G0() const noexcept { return G0_; }
+  [[nodiscard]] const LyapunovOperator<N>& lyapunov_operator() const noexcept { return lyap_; }
+  /// Diagnostics of the offline CARE solve for T0 (residual, rcond, closed-loop eigenvalues).
+  [[nodiscard]] const CareResult<N>& synthesis() const noexcept { return t0_result_; }
+  [[nodiscard]] const Design& design() const noexcept { return design_; }
+  [[nodiscard]] Model& model() noexcept { return model_; }
+  [[nodiscard]] const Model& model() const noexcept { return model_; }
+
+ private:
+  static CareResult<N> synthesize_t0(const Model& model, const Design& design, StateMatrix& G0,
+                                     InputWeight& Rinv);
+  static StateMatrix closed_loop(const Design& design, const StateMatrix& G0, const CareResult<N>& r);
+  ControlStatus series(const StateVector& x, double t) noexcept;
+
+  Model model_;
+  Design design_;
+  InputWeight Rinv_;
+  StateMatrix G0_;
+  CareResult<N> t0_result_;
+  LyapunovOperator<N> lyap_;
+  InputMatrix g0Rinv_;      // g0 R^-1 (ConstantR)
+  // workspace
+  StateMatrix F_, At_, W_, tmp_, M1_, M2_;
+  InputMatrix B_, gt_, gtRinv_;
+  StateVector lambda_;
+  InputVector v_;
+  std::vector<StateMatrix> T_;  // T_0..T_K
+};
+
+// ---------------------------------------------------------------------------------
+// Implementation.
+
+template <SdcModel Model>
+auto ThetaDController<Model>::synthesize_t0(const Model& model,
+                                                                  const Design& design,
+                                                                  StateMatrix& G0,
+                                                                  InputWeight& Rinv) -> CareResult<N> {
+  design.validate();
+  const Eigen::Index n = model.states();
+  const Eigen::Index m = model.inputs();
+  if (design.Q.rows() != n)
+    detail::throw_invalid("ThetaDDesign.Q must be " + std::to_string(n) + "x" + std::to_string(n) +
+                          " (the model's states()), got " + std::to_string(design.Q.rows()));
+  if (design.input_form == InputForm::ConstantR) {
+    if (design.g0.cols() != m)
+      detail::throw_invalid("ThetaDDesign.g0 must have " + std::to_string(m) +
+                            " columns (the model's inputs()), got " + std::to_string(design.g0.cols()));
+    Rinv = design.R.inverse();
+    Rinv = (0.5 * (Rinv + Rinv.transpose())).eval();
+    G0 = design.g0 * Rinv * design.g0.transpose();
+    G0 = (0.5 * (G0 + G0.transpose())).eval();
+  } else {
+    if constexpr (ScheduledGModel<Model>) {
+      G0.setZero(n, n);
+      model.G(G0);
+      Rinv.setZero(m, m);
+    } else {
+      detail::throw_invalid(
+          "ThetaDDesign.input_form = ScheduledG needs a model with G() and input_from_costate()");
+    }
+  }
+  CareResult<N> r = solve_care_g(design.A0, G0, design.Q, design.care);
+  if (!r.ok())
+    detail::throw_invalid(std::string("ThetaDDesign: CARE(A0, G0, Q) of Eq. (11) has no stabilizing "
+                                      "solution (is (A0, g0) stabilizable?): status ") +
+                          to_string(r.status));
+  return r;
+}
+
+template <SdcModel Model>
+typename ThetaDController<Model>::StateMatrix ThetaDController<Model>::closed_loop(
+    const Design& design, const StateMatrix& G0, const CareResult<N>& r) {
+  StateMatrix acl = design.A0 - G0 * r.X;
+  return acl;
+}
+
+template <SdcModel Model>
+ThetaDController<Model>::ThetaDController(const Model& model, const Design& design)
+    : model_(model),
+      design_(design),
+      t0_result_(synthesize_t0(model, design, G0_, Rinv_)),
+      lyap_(closed_loop(design, G0_, t0_result_), design.lyapunov) {
+  const Eigen::Index n = model_.states();
+  const Eigen::Index m = model_.inputs();
+  if (design_.input_form == InputForm::ConstantR) {
+    g0Rinv_ = design_.g0 * Rinv_;
+  } else {
+    g0Rinv_.setZero(n, m);
+  }
+  F_.setZero(n, n);
+  At_.setZero(n, n);
+  W_.setZero(n, n);
+  tmp_.setZero(n, n);
+  M1_.setZero(n, n);
+  M2_.setZero(n, n);
+  B_.setZero(n, m);
+  gt_.setZero(n, m);
+  gtRinv_.setZero(n, m);
+  lambda_.setZero(n);
+  v_.setZero(m);
+  T_.assign(static_cast<std::size_t>(design_.terms) + 1, StateMatrix::Zero(n, n));
+  T_[0] = t0_result_.X;
+}
+
+template <SdcModel Model>
+const typename ThetaDController<Model>::StateMatrix& ThetaDController<Model>::T(int i) const {
+  if (i < 0 || i > design_.terms)
+    throw std::out_of_range("ThetaDController::T: index " + std::to_string(i) + " outside [0, " +
+                            std::to_string(design_.terms) + "]");
+  return T_[static_cast<std::size_t>(i)];
+}
+
+// The recursion of Eqs. (12)-(14) with the eps_i damping of Eqs. (18)-(20); fills T_[1..K].
+template <SdcModel Model>
+ControlStatus ThetaDController<Model>::series(const StateVector& x, double t) noexcept {
+  if (!x.allFinite() || !std::isfinite(t) || x.size() != model_.states())
+    return ControlStatus::NonFiniteInput;
+  const int K = design_.terms;
+  if (K == 0) return ControlStatus::Ok;
+
+  model_.F(x, t, F_);
+  if (!F_.allFinite()) return ControlStatus::NonFiniteModel;
+  At_ = F_ - design_.A0;  // A~ = F(x,t) - A0
+
+  bool has_gt = false;  // g~ = B(x,t) - g0 (ConstantR only; it vanishes in the ScheduledG form)
+  if (design_.input_form == InputForm::ConstantR) {
+    model_.B(x, t, B_);
+    if (!B_.allFinite()) return ControlStatus::NonFiniteModel;
+    gt_ = B_ - design_.g0;
+    has_gt = !gt_.isZero(0.0);
+    if (has_gt) {
+      // M1 = g0 R^-1 g~^T + g~ R^-1 g0^T,  M2 = g~ R^-1 g~^T
+      M1_.noalias() = g0Rinv_ * gt_.transpose();
+      tmp_ = M1_.transpose();
+      M1_ += tmp_;
+      gtRinv_.noalias() = gt_ * Rinv_;
+      M2_.noalias() = gtRinv_ * gt_.transpose();
+    }
+  }
+
+  for (int i = 1; i <= K; ++i) {
+    const auto ui = static_cast<std::size_t>(i);
+    // -(T_{i-1} A~ + A~^T T_{i-1}) = -(Y + Y^T), Y = T_{i-1} A~ (T_{i-1} symmetric)
+    tmp_.noalias() = T_[ui - 1] * At_;
+    W_ = -tmp_;
+    W_ -= tmp_.transpose();
+    if (has_gt) {
+      for (int j = 0; j <= i - 1; ++j) {  // sum_{j=0}^{i-1} T_j M1 T_{i-1-j}
+        tmp_.noalias() = T_[static_cast<std::size_t>(j)] * M1_;
+        W_.noalias() += tmp_ * T_[static_cast<std::size_t>(i - 1 - j)];
+      }
+      for (int j = 0; j <= i - 2; ++j) {  // sum_{j=0}^{i-2} T_j M2 T_{i-2-j}
+        tmp_.noalias() = T_[static_cast<std::size_t>(j)] * M2_;
+        W_.noalias() += tmp_ * T_[static_cast<std::size_t>(i - 2 - j)];
+      }
+    }
+    for (int j = 1; j <= i - 1; ++j) {  // sum_{j=1}^{i-1} T_j G0 T_{i-j}
+      tmp_.noalias() = T_[static_cast<std::size_t>(j)] * G0_;
+      W_.noalias() += tmp_ * T_[static_cast<std::size_t>(i - j)];
+    }
+    W_ *= epsilon(i, t);  // Eq. (19): right-hand side minus D_i = eps_i(t) x right-hand side
+    lyap_.solve(W_, T_[ui]);
+  }
+  for (int i = 1; i <= K; ++i)
+    if (!T_[static_cast<std::size_t>(i)].allFinite()) return ControlStatus::NonFiniteResult;
+  return ControlStatus::Ok;
+}
+
+template <SdcModel Model>
+ControlStatus ThetaDController<Model>::gain(const StateVector& x, double t, StateMatrix& P) noexcept {
+  const ControlStatus s = series(x, t);
+  P = T_[0];
+  if (s != ControlStatus::Ok) return s;
+  for (int i = 1; i <= design_.terms; ++i) P += T_[static_cast<std::size_t>(i)];
+  return ControlStatus::Ok;
+}
+
+template <SdcModel Model>
+ControlStatus ThetaDController<Model>::control(const StateVector& x, double t, InputVector& u) noexcept {
+  ControlStatus s = series(x, t);
+  if (s == ControlStatus::Ok) {
+    lambda_.noalias() = T_[0] * x;  // lambda = P x = sum_i T_i x
+    for (int i = 1; i <= design_.terms; ++i) lambda_.noalias() += T_[static_cast<std::size_t>(i)] * x;
+    if (design_.input_form == InputForm::ConstantR) {
+      model_.B(x, t, B_);
+      if (!B_.allFinite()) {
+        s = ControlStatus::NonFiniteModel;
+      } else {
+        v_.noalias() = B_.transpose() * lambda_;
+        u.noalias() = -Rinv_ * v_;  // u = -R^-1 B^T P x
+      }
+    } else {
+      if constexpr (ScheduledGModel<Model>) model_.input_from_costate(x, t, lambda_, u);
+    }
+    if (s == ControlStatus::Ok && !u.allFinite()) s = ControlStatus::NonFiniteResult;
+  }
+  if (s != ControlStatus::Ok) u.setZero(model_.inputs());
+  return s;
+}
+
+}  // namespace thetad

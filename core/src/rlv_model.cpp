@@ -1,0 +1,168 @@
+// thetad/rlv_model.hpp: the paper's RLV attitude SDC model (Eqs. 21-31).
+#include "thetad/rlv_model.hpp"
+
+#include <Eigen/Cholesky>
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace thetad {
+namespace {
+
+void check_g_omega(const Eigen::Matrix3d& g, const std::string& name) {
+  if (!g.allFinite()) throw std::invalid_argument(name + " has a non-finite entry");
+  if (!((g - g.transpose()).cwiseAbs().maxCoeff() <= detail::symmetry_tolerance(g.cwiseAbs().maxCoeff())))
+    throw std::invalid_argument(name + " must be symmetric");
+  if (Eigen::LLT<Eigen::Matrix3d>(g).info() != Eigen::Success)
+    throw std::invalid_argument(name + " must be positive definite");
+}
+
+void check_guard(double guard, const std::string& name) {
+  if (!(guard > 0.0 && guard < std::numbers::pi / 2))
+    throw std::invalid_argument(name + " must be in (0, pi/2) rad, got " + std::to_string(guard));
+}
+
+// Wraps an angle to (-pi, pi].
+double wrap_pi(double a) noexcept {
+  constexpr double pi = std::numbers::pi;
+  if (a > pi || a <= -pi) {
+    a = std::remainder(a, 2.0 * pi);  // [-pi, pi]
+    if (a <= -pi) a += 2.0 * pi;
+  }
+  return a;
+}
+
+}  // namespace
+
+RlvAttitudeModel::RlvAttitudeModel(const Eigen::Matrix3d& g_omega, double pitch_guard)
+    : g_omega_(g_omega), pitch_guard_(pitch_guard) {
+  check_g_omega(g_omega, "RlvAttitudeModel: g_omega");
+  check_guard(pitch_guard, "RlvAttitudeModel: pitch_guard");
+}
+
+void RlvAttitudeModel::set_inertia(const Eigen::Matrix3d& inertia) noexcept {
+  inertia_ = inertia;
+  inertia_inv_ = inertia.inverse();  // fixed 3x3: closed-form cofactor inverse, no allocation
+}
+
+Eigen::Matrix3d RlvAttitudeModel::euler_rate_matrix(const Eigen::Vector3d& euler_rad,
+                                                    double pitch_guard) noexcept {
+  const double sp = std::sin(euler_rad(0));
+  const double cp = std::cos(euler_rad(0));
+  const double st = std::sin(euler_rad(1));
+  double ct = std::cos(euler_rad(1));
+  // Guard of the theta = 90 deg singularity: |cos theta| >= cos(pitch_guard), sign kept.
+  const double c_min = std::cos(pitch_guard);
+  if (std::abs(ct) < c_min) ct = (ct < 0.0) ? -c_min : c_min;
+  const double tt = st / ct;
+  Eigen::Matrix3d S;
+  S << 1.0, tt * sp, tt * cp,  //
+      0.0, cp, -sp,            //
+      0.0, sp / ct, cp / ct;   // Eq. (24)
+  return S;
+}
+
+void RlvAttitudeModel::F(const StateVector& x, double /*t*/, StateMatrix& F) const noexcept {
+  F.setZero();
+  F.block<3, 3>(0, 6).setIdentity();  // d/dt int e = e
+  const Eigen::Vector3d w = x.segment<3>(3);
+  Eigen::Matrix3d Omega;  // Eq. (22)
+  Omega << 0.0, -w(2), w(1),  //
+      w(2), 0.0, -w(0),       //
+      -w(1), w(0), 0.0;
+  F.block<3, 3>(3, 3).noalias() = -(inertia_inv_ * Omega * inertia_);  // Eq. (21)
+  F.block<3, 3>(6, 3) = euler_rate_matrix(attitude_, pitch_guard_);   // Eq. (23)
+}
+
+void RlvAttitudeModel::B(const StateVector& /*x*/, double /*t*/, InputMatrix& B) const noexcept {
+  B.setZero();
+  B.block<3, 3>(3, 0) = inertia_inv_;  // Eq. (29)
+}
+
+void RlvAttitudeModel::G(StateMatrix& G) const noexcept {
+  G.setZero();
+  G.block<3, 3>(3, 3) = g_omega_;
+}
+
+void RlvAttitudeModel::input_from_costate(const StateVector& /*x*/, double /*t*/,
+                                          const StateVector& lambda, InputVector& u) const noexcept {
+  // u = -R^-1 B^T lambda with R^-1 = I G_w I and B^T = [0 I^-1 0]: u = -I G_w lambda_omega.
+  const Eigen::Vector3d v = g_omega_ * lambda.segment<3>(3);
+  u.noalias() = -(inertia_ * v);
+}
+
+Eigen::Matrix<double, 9, 1> rlv_state(const Eigen::Vector3d& integral_error, const Eigen::Vector3d& omega,
+                                      const Eigen::Vector3d& error) noexcept {
+  Eigen::Matrix<double, 9, 1> x;
+  x << integral_error, omega, error;
+  return x;
+}
+
+Eigen::Quaterniond euler321_to_quaternion(const Eigen::Vector3d& e) noexcept {
+  const Eigen::Quaterniond q = Eigen::AngleAxisd(e(2), Eigen::Vector3d::UnitZ()) *
+                               Eigen::AngleAxisd(e(1), Eigen::Vector3d::UnitY()) *
+                               Eigen::AngleAxisd(e(0), Eigen::Vector3d::UnitX());
+  return q.normalized();
+}
+
+Eigen::Vector3d quaternion_to_euler321(const Eigen::Quaterniond& q) noexcept {
+  const Eigen::Matrix3d R = q.normalized().toRotationMatrix();  // R = Rz(psi) Ry(theta) Rx(phi)
+  const double s = std::clamp(-R(2, 0), -1.0, 1.0);
+  Eigen::Vector3d e;
+  e(1) = std::asin(s);
+  e(0) = wrap_pi(std::atan2(R(2, 1), R(2, 2)));
+  e(2) = wrap_pi(std::atan2(R(1, 0), R(0, 0)));
+  return e;
+}
+
+Eigen::Vector3d rlv_error_angles(const Eigen::Vector3d& euler_sensed,
+                                 const Eigen::Vector3d& euler_cmd) noexcept {
+  const Eigen::Quaterniond qs = euler321_to_quaternion(euler_sensed);
+  const Eigen::Quaterniond qc = euler321_to_quaternion(euler_cmd);
+  return quaternion_to_euler321(qc.conjugate() * qs);
+}
+
+void RlvDesignParameters::validate() const {
+  if (!attitude0.allFinite()) throw std::invalid_argument("RlvDesignParameters.attitude0 has a non-finite entry");
+  if (!q_diag.allFinite() || !(q_diag.minCoeff() >= 0.0))
+    throw std::invalid_argument("RlvDesignParameters.q_diag must be finite and >= 0");
+  check_g_omega(g_omega, "RlvDesignParameters.g_omega");
+  check_guard(pitch_guard, "RlvDesignParameters.pitch_guard");
+  if (!(std::abs(attitude0(1)) < pitch_guard))
+    throw std::invalid_argument("RlvDesignParameters.attitude0: |theta0| must be < pitch_guard (A0 = F(x0) "
+                                "must lie inside the guarded region)");
+  if (terms < 0) throw std::invalid_argument("RlvDesignParameters.terms must be >= 0");
+  if (k.size() != static_cast<std::size_t>(terms) || a.size() != static_cast<std::size_t>(terms))
+    throw std::invalid_argument("RlvDesignParameters.k and .a must have `terms` = " + std::to_string(terms) +
+                                " entries");
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (!std::isfinite(k[i])) throw std::invalid_argument("RlvDesignParameters.k[" + std::to_string(i) + "] must be finite");
+    if (!(std::isfinite(a[i]) && a[i] >= 0.0))
+      throw std::invalid_argument("RlvDesignParameters.a[" + std::to_string(i) + "] must be finite and >= 0");
+  }
+}
+
+RlvAttitudeModel make_rlv_model(const RlvDesignParameters& params) {
+  params.validate();
+  return RlvAttitudeModel(params.g_omega, params.pitch_guard);
+}
+
+ThetaDDesign<9, 3> make_rlv_design(const RlvDesignParameters& params) {
+  RlvAttitudeModel model = make_rlv_model(params);
+  model.set_sensed_attitude(params.attitude0);
+  ThetaDDesign<9, 3> d;
+  d.Q = params.q_diag.asDiagonal();
+  model.F(RlvAttitudeModel::StateVector::Zero(), 0.0, d.A0);  // A0 = F(x0), omega0 = 0 (Eq. 31)
+  d.R.setIdentity();   // unused in the ScheduledG form
+  d.g0.setZero();      // unused in the ScheduledG form (g~ = 0)
+  d.input_form = InputForm::ScheduledG;
+  d.terms = params.terms;
+  d.k = params.k;
+  d.a = params.a;
+  return d;
+}
+
+}  // namespace thetad
