@@ -3,3 +3,7 @@
 
 #include "thetad/care.hpp"
 #include "thetad/lyapunov.hpp"
+#include "thetad/lyapunov_operator.hpp"
+#include "thetad/sdc_model.hpp"
+#include "thetad/theta_d.hpp"
+#include "thetad/rlv_model.hpp"
