@@ -24,7 +24,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <Eigen/Eigenvalues>
 #include <Eigen/LU>
 #include <Eigen/Cholesky>
 
@@ -150,7 +149,7 @@ class CareSolver {
   Matrix Gs_, Qs_;                           // (scaled) G and Q
   Matrix U11_, XT_, T1_, T2_, T3_;           // U11, X^T, residual terms
   Eigen::PartialPivLU<Matrix> lu_;
-  Eigen::EigenSolver<Matrix> eig_;
+  Eigen::VectorXd eig_work_;                 // dgeev work array (closed-loop eigenvalues)
   Result result_;
 };
 
@@ -199,7 +198,10 @@ template <typename DA, typename DG, typename DQ>
 // Implementation.
 
 template <int N>
-CareSolver<N>::CareSolver(Eigen::Index n, CareOptions opts) : n_(n), opts_(opts) {
+CareSolver<N>::CareSolver(Eigen::Index n, CareOptions opts)
+    : n_(n),
+      opts_(opts),
+      lu_(N == Eigen::Dynamic ? std::max<Eigen::Index>(n, 1) : N) {
   opts_.validate();
   if (n < 1) throw std::invalid_argument("CareSolver: n must be >= 1, got " + std::to_string(n));
   if (N != Eigen::Dynamic && n != N)
@@ -212,6 +214,7 @@ CareSolver<N>::CareSolver(Eigen::Index n, CareOptions opts) : n_(n), opts_(opts)
   wi_.setZero(n2);
   bwork_.setZero(n2);
   work_.setZero(detail::dgees_stable_first_lwork(static_cast<int>(n2)));
+  eig_work_.setZero(detail::dgeev_eigenvalues_lwork(static_cast<int>(n)));
   Gs_.setZero(n, n);
   Qs_.setZero(n, n);
   U11_.setZero(n, n);
@@ -219,8 +222,6 @@ CareSolver<N>::CareSolver(Eigen::Index n, CareOptions opts) : n_(n), opts_(opts)
   T1_.setZero(n, n);
   T2_.setZero(n, n);
   T3_.setZero(n, n);
-  lu_ = Eigen::PartialPivLU<Matrix>(n);
-  eig_ = Eigen::EigenSolver<Matrix>(n);
   result_.X.setZero(n, n);
   result_.closed_loop_eigenvalues.setZero(n);
   // Warm-up solve on a trivially stabilizable problem (A = -I, G = I, Q = I) so that
@@ -305,11 +306,14 @@ const CareResult<N>& CareSolver<N>::solve_g(const Matrix& A, const Matrix& G,
   U11_ = T1_ + T1_.transpose() - T3_ + Q;
   result_.relative_residual = denom > 0.0 ? U11_.norm() / denom : 0.0;
 
-  // Closed loop A - G X.
+  // Closed loop A - G X (dgeev destroys its input: U11_ is scratch here).
   U11_ = A - T2_;
-  eig_.compute(U11_, /*computeEigenvectors=*/false);
-  if (eig_.info() != Eigen::Success) return fail(CareStatus::SchurFailed);
-  result_.closed_loop_eigenvalues = eig_.eigenvalues();
+  const int ni = static_cast<int>(n);
+  if (detail::dgeev_eigenvalues(ni, U11_.data(), ni, wr_.data(), wi_.data(), eig_work_.data(),
+                                static_cast<int>(eig_work_.size())) != 0)
+    return fail(CareStatus::SchurFailed);
+  for (Eigen::Index i = 0; i < n; ++i)
+    result_.closed_loop_eigenvalues(i) = std::complex<double>(wr_(i), wi_(i));
   if (!(result_.closed_loop_eigenvalues.real().maxCoeff() < 0.0))
     return fail(CareStatus::NoStabilizingSolution);
   result_.status = CareStatus::Ok;

@@ -22,6 +22,14 @@ namespace thetad::detail {
                                      double* wi, double* vs, int ldvs, double* work,
                                      int lwork, int* bwork) noexcept;
 
+/// Optimal LWORK of dgeev_(JOBVL='N', JOBVR='N') for an n-by-n matrix (>= max(1, 3n)).
+[[nodiscard]] int dgeev_eigenvalues_lwork(int n) noexcept;
+
+/// Eigenvalues only (LAPACK dgeev_, JOBVL = JOBVR = 'N'): `a` is destroyed, (wr, wi)
+/// receive the n eigenvalues. Returns INFO (0 ok, > 0 QR failed).
+[[nodiscard]] int dgeev_eigenvalues(int n, double* a, int lda, double* wr, double* wi,
+                                    double* work, int lwork) noexcept;
+
 /// Real Sylvester equation with quasi-triangular coefficients (LAPACK dtrsyl_):
 /// op(A)*X + isgn*X*op(B) = scale*C, A m-by-m, B n-by-n in real Schur form,
 /// op = 'N' or 'T'. C is overwritten with X; returns INFO (1 = A and -isgn*B have

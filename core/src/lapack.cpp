@@ -1,0 +1,68 @@
+// core/src/lapack.cpp -- noexcept wrappers of thetad/detail/lapack.hpp.
+#include "thetad/detail/lapack.hpp"
+
+#include <algorithm>
+
+#include "lapack_fortran.hpp"
+
+namespace thetad::detail {
+namespace {
+// dgees SELECT: the open left half plane. A stateless plain function, as dgees needs.
+int select_stable(const double* wr, const double* /*wi*/) { return *wr < 0.0 ? 1 : 0; }
+}  // namespace
+
+int dgees_stable_first_lwork(int n) noexcept {
+  const char jobvs = 'V';
+  const char sort = 'S';
+  const int lda = std::max(1, n);
+  const int lwork = -1;
+  int sdim = 0;
+  int info = 0;
+  double a = 0.0, wr = 0.0, wi = 0.0, vs = 0.0, query = 0.0;
+  int bwork = 0;
+  dgees_(&jobvs, &sort, &select_stable, &n, &a, &lda, &sdim, &wr, &wi, &vs, &lda, &query,
+         &lwork, &bwork, &info, 1, 1);
+  const int minimum = std::max(1, 3 * n);
+  return info == 0 ? std::max(minimum, static_cast<int>(query)) : minimum;
+}
+
+int dgees_stable_first(int n, double* a, int lda, int* sdim, double* wr, double* wi,
+                       double* vs, int ldvs, double* work, int lwork, int* bwork) noexcept {
+  const char jobvs = 'V';
+  const char sort = 'S';
+  int info = 0;
+  dgees_(&jobvs, &sort, &select_stable, &n, a, &lda, sdim, wr, wi, vs, &ldvs, work, &lwork,
+         bwork, &info, 1, 1);
+  return info;
+}
+
+int dgeev_eigenvalues_lwork(int n) noexcept {
+  const char no = 'N';
+  const int lda = std::max(1, n);
+  const int one = 1;
+  const int lwork = -1;
+  int info = 0;
+  double a = 0.0, wr = 0.0, wi = 0.0, v = 0.0, query = 0.0;
+  dgeev_(&no, &no, &n, &a, &lda, &wr, &wi, &v, &one, &v, &one, &query, &lwork, &info, 1, 1);
+  const int minimum = std::max(1, 3 * n);
+  return info == 0 ? std::max(minimum, static_cast<int>(query)) : minimum;
+}
+
+int dgeev_eigenvalues(int n, double* a, int lda, double* wr, double* wi, double* work,
+                      int lwork) noexcept {
+  const char no = 'N';
+  const int one = 1;
+  int info = 0;
+  double v = 0.0;
+  dgeev_(&no, &no, &n, a, &lda, wr, wi, &v, &one, &v, &one, work, &lwork, &info, 1, 1);
+  return info;
+}
+
+int dtrsyl(char trana, char tranb, int isgn, int m, int n, const double* a, int lda,
+           const double* b, int ldb, double* c, int ldc, double* scale) noexcept {
+  int info = 0;
+  dtrsyl_(&trana, &tranb, &isgn, &m, &n, a, &lda, b, &ldb, c, &ldc, scale, &info, 1, 1);
+  return info;
+}
+
+}  // namespace thetad::detail

@@ -1,0 +1,31 @@
+// core/src/lapack_fortran.hpp -- internal: Fortran prototypes of the LAPACK routines
+// thetad::core calls (reference LAPACK 3.x built with gfortran: every argument by
+// reference, LOGICAL = int, CHARACTER arguments followed by hidden size_t lengths at the
+// end of the argument list). Not installed; use thetad/detail/lapack.hpp instead.
+#pragma once
+
+#include <cstddef>
+
+extern "C" {
+
+using thetad_lapack_select2 = int (*)(const double* wr, const double* wi);
+
+// Real Schur factorization with optional eigenvalue ordering.
+void dgees_(const char* jobvs, const char* sort, thetad_lapack_select2 select, const int* n,
+            double* a, const int* lda, int* sdim, double* wr, double* wi, double* vs,
+            const int* ldvs, double* work, const int* lwork, int* bwork, int* info,
+            std::size_t jobvs_len, std::size_t sort_len);
+
+// Eigenvalues (and optionally eigenvectors) of a general matrix.
+void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a, const int* lda,
+            double* wr, double* wi, double* vl, const int* ldvl, double* vr, const int* ldvr,
+            double* work, const int* lwork, int* info, std::size_t jobvl_len,
+            std::size_t jobvr_len);
+
+// Quasi-triangular Sylvester equation op(A) X + isgn X op(B) = scale C.
+void dtrsyl_(const char* trana, const char* tranb, const int* isgn, const int* m, const int* n,
+             const double* a, const int* lda, const double* b, const int* ldb, double* c,
+             const int* ldc, double* scale, int* info, std::size_t trana_len,
+             std::size_t tranb_len);
+
+}  // extern "C"
