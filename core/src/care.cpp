@@ -1,5 +1,11 @@
 // core/src/care.cpp -- non-template parts of thetad/care.hpp: status names, option and
 // input validation (DESIGN §11), G = B R^-1 B^T.
+// GCC 12 reports false -Wmaybe-uninitialized inside Eigen 3.4 (triangular/selfadjoint
+// matrix-vector kernels of its eigen solvers) at -O2 with sanitizers; not our code.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include "thetad/care.hpp"
 
 #include <Eigen/Cholesky>

@@ -58,6 +58,22 @@ int dgeev_eigenvalues(int n, double* a, int lda, double* wr, double* wi, double*
   return info;
 }
 
+int eigenvalue_rconds(int n, const double* t, int ldt, double* vl, double* vr, double* s,
+                      double* work) noexcept {
+  const char both = 'B', all = 'A', eig = 'E';
+  int select = 0;  // not referenced with HOWMNY = 'A'
+  int m = 0;
+  int info = 0;
+  dtrevc_(&both, &all, &select, &n, t, &ldt, vl, &n, vr, &n, &n, &m, work, &info, 1, 1);
+  if (info != 0) return info;
+  double sep = 0.0;
+  const int ldwork = 1;
+  int iwork = 0;
+  dtrsna_(&eig, &all, &select, &n, t, &ldt, vl, &n, vr, &n, s, &sep, &n, &m, work, &ldwork,
+          &iwork, &info, 1, 1);
+  return info;
+}
+
 int dtrsyl(char trana, char tranb, int isgn, int m, int n, const double* a, int lda,
            const double* b, int ldb, double* c, int ldc, double* scale) noexcept {
   int info = 0;

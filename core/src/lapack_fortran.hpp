@@ -22,6 +22,19 @@ void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a, const
             double* work, const int* lwork, int* info, std::size_t jobvl_len,
             std::size_t jobvr_len);
 
+// Eigenvectors of a quasi-triangular matrix.
+void dtrevc_(const char* side, const char* howmny, int* select, const int* n, const double* t,
+             const int* ldt, double* vl, const int* ldvl, double* vr, const int* ldvr,
+             const int* mm, int* m, double* work, int* info, std::size_t side_len,
+             std::size_t howmny_len);
+
+// Reciprocal condition numbers of eigenvalues / eigenvectors of a quasi-triangular matrix.
+void dtrsna_(const char* job, const char* howmny, const int* select, const int* n,
+             const double* t, const int* ldt, const double* vl, const int* ldvl,
+             const double* vr, const int* ldvr, double* s, double* sep, const int* mm, int* m,
+             double* work, const int* ldwork, int* iwork, int* info, std::size_t job_len,
+             std::size_t howmny_len);
+
 // Quasi-triangular Sylvester equation op(A) X + isgn X op(B) = scale C.
 void dtrsyl_(const char* trana, const char* tranb, const int* isgn, const int* m, const int* n,
              const double* a, const int* lda, const double* b, const int* ldb, double* c,

@@ -30,6 +30,15 @@ namespace thetad::detail {
 [[nodiscard]] int dgeev_eigenvalues(int n, double* a, int lda, double* wr, double* wi,
                                     double* work, int lwork) noexcept;
 
+/// Reciprocal condition numbers s_i of all eigenvalues of a matrix in real Schur form T
+/// (LAPACK dtrevc_(SIDE='B', HOWMNY='A') for the left/right eigenvectors of T, then
+/// dtrsna_(JOB='E', HOWMNY='A')): s_i = |y_i^H x_i| / (||x_i|| ||y_i||); the first-order
+/// error of a computed eigenvalue is <= ||E|| / s_i for a perturbation E of T.
+/// vl, vr: n-by-n scratch (ld n); s: n outputs in Schur order (a complex pair gets the
+/// same value twice); work: 3n doubles. Returns INFO (0 ok).
+[[nodiscard]] int eigenvalue_rconds(int n, const double* t, int ldt, double* vl, double* vr,
+                                    double* s, double* work) noexcept;
+
 /// Real Sylvester equation with quasi-triangular coefficients (LAPACK dtrsyl_):
 /// op(A)*X + isgn*X*op(B) = scale*C, A m-by-m, B n-by-n in real Schur form,
 /// op = 'N' or 'T'. C is overwritten with X; returns INFO (1 = A and -isgn*B have
