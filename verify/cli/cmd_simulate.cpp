@@ -1,0 +1,92 @@
+// `thetad simulate SCENARIO --controller thetad|sdre|lqr|pid [--seed S] --out DIR [--force]`
+//
+// Flies one scenario (a catalog id such as S01, or the path of a scenario file) and
+// writes DIR/metrics.json (deterministic for a given seed: no timing) and
+// DIR/history.csv. Refuses a non-empty DIR unless --force.
+// Exit codes: 0 all criteria passed, 1 a criterion failed, 2 bad input (nothing written).
+#include <filesystem>
+#include <iostream>
+
+#include <fmt/format.h>
+
+#include "command.hpp"
+#include "thetad/verify/atomic_file.hpp"
+#include "thetad/verify/simulation.hpp"
+
+namespace {
+namespace fs = std::filesystem;
+namespace tv = thetad::verify;
+
+struct SimulateArgs {
+  std::string scenario;
+  std::string controller = "thetad";
+  unsigned long long seed = 1;
+  std::string out;
+  bool force = false;
+  bool timing = false;
+  int delay = -1;
+};
+
+int run_simulate(const SimulateArgs& a) {
+  using namespace thetad::cli;
+  tv::Scenario sc;
+  tv::RunOptions opt;
+  try {
+    sc = tv::resolve_scenario(a.scenario);
+    opt.controller = tv::parse_controller(a.controller);
+  } catch (const tv::InputError& e) {
+    std::cerr << "thetad simulate: " << e.what() << '\n';
+    return kExitBadInput;
+  }
+  const fs::path out(a.out);
+  std::error_code ec;
+  if (fs::exists(out, ec)) {
+    if (!fs::is_directory(out, ec)) {
+      std::cerr << "thetad simulate: --out " << out.string() << " exists and is not a directory\n";
+      return kExitBadInput;
+    }
+    if (!fs::is_empty(out, ec) && !a.force) {
+      std::cerr << "thetad simulate: --out " << out.string() << " is not empty (use --force to overwrite)\n";
+      return kExitBadInput;
+    }
+  }
+  if (a.delay >= 0) sc.controller_delay_cycles = a.delay;
+  opt.seed = a.seed;
+  tv::RunResult r;
+  try {
+    r = tv::run_scenario(sc, opt);
+  } catch (const tv::InputError& e) {
+    std::cerr << "thetad simulate: " << e.what() << '\n';
+    return kExitBadInput;
+  }
+  fs::create_directories(out);
+  tv::write_file_atomic(out / "metrics.json", tv::dump_json(tv::to_json(r, a.timing)));
+  tv::write_file_atomic_via(out / "history.csv", [&](const fs::path& tmp) { tv::write_history_csv(r.history, tmp); });
+
+  std::cout << fmt::format("{} ({}) with {}: {}\n", sc.id, sc.name, tv::to_string(opt.controller),
+                           r.passed ? "PASS" : "FAIL");
+  for (const auto& c : r.criteria) {
+    std::cout << fmt::format("  {:<28} {:>12.4g}  limit {:>10.4g}  {}\n", c.name, c.value, c.limit,
+                             c.passed ? "ok" : "FAILED");
+  }
+  std::cout << fmt::format("  controller time per cycle: mean {:.0f} ns, max {:.0f} ns\n",
+                           r.metrics.controller_ns_mean, r.metrics.controller_ns_max);
+  return r.passed ? kExitOk : kExitFailure;
+}
+
+thetad::cli::Action setup(CLI::App& app) {
+  auto args = std::make_shared<SimulateArgs>();
+  CLI::App* sub = app.add_subcommand("simulate", "Fly one ascent scenario with one controller");
+  sub->add_option("scenario", args->scenario, "Catalog id (S01..S46) or path of a scenario .toml")->required();
+  sub->add_option("--controller", args->controller, "thetad | sdre | lqr | pid")->capture_default_str();
+  sub->add_option("--seed", args->seed, "Seed of the dispersion and noise generator")->capture_default_str();
+  sub->add_option("--out", args->out, "Output directory (metrics.json, history.csv)")->required();
+  sub->add_flag("--force", args->force, "Overwrite a non-empty output directory");
+  sub->add_flag("--timing", args->timing, "Include controller timing in metrics.json (not reproducible)");
+  sub->add_option("--delay", args->delay, "Override the one-cycle controller delay (0 or 1)")->check(CLI::Range(0, 1));
+  return [args]() { return run_simulate(*args); };
+}
+
+THETAD_REGISTER_COMMAND("simulate", setup);
+
+}  // namespace

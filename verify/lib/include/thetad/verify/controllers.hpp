@@ -1,0 +1,57 @@
+// The controllers flown in the simulation, behind one interface (DESIGN §8).
+//
+// Every controller receives what a flight computer has: the sensed Euler angles
+// and body rates, the commanded Euler angles, the inertia I(t) it believes (the
+// nominal table, never the dispersed truth), the navigated relative velocity and
+// the flight time; it returns the commanded body torque (L, M, N) in N m.
+// theta-D / SDRE / LQR form the paper's 9-state x (Eqs. 25-26) themselves:
+// x = [integral of e, omega, e], e = rlv_error_angles(sensed, commanded), the
+// integral by forward Euler at the controller period.
+#pragma once
+
+#include "thetad/verify/simulation.hpp"
+
+#include <Eigen/Dense>
+
+#include <memory>
+
+namespace thetad::verify {
+
+struct ControllerInput {
+  double t = 0;                                          ///< flight time, s
+  double dt = 0.02;                                      ///< controller period, s
+  Eigen::Vector3d euler_sensed = Eigen::Vector3d::Zero();  ///< rad, 3-2-1
+  Eigen::Vector3d euler_cmd = Eigen::Vector3d::Zero();     ///< rad, 3-2-1
+  Eigen::Vector3d rate_sensed = Eigen::Vector3d::Zero();   ///< rad/s
+  Eigen::Matrix3d inertia = Eigen::Matrix3d::Identity();   ///< believed I(t), kg m^2
+  double velocity = 0;                                   ///< relative velocity, m/s (PID schedule)
+};
+
+/// Per-cycle diagnostics (for the agreement metrics and the history).
+struct ControllerDiagnostics {
+  double sigma_max_p = 0;  ///< largest singular value of P(x,t) (theta-D / SDRE / LQR), 0 for PID
+};
+
+class FlightController {
+ public:
+  virtual ~FlightController() = default;
+  /// One control cycle; noexcept and allocation-free. Returns false if the
+  /// underlying law reported a non-Ok status (torque then zero, as the laws document).
+  [[nodiscard]] virtual bool step(const ControllerInput& in, Eigen::Vector3d& torque) noexcept = 0;
+  /// P(x,t) of the last cycle's state, for the agreement metrics (may cost a
+  /// little: theta-D recomputes the series). Returns 0 where not meaningful.
+  [[nodiscard]] virtual double sigma_max_p() noexcept { return 0.0; }
+};
+
+/// Builds a controller. theta-D / LQR / SDRE read the design (`design_file`, ""
+/// = data/designs/rlv_ascent.toml; LQR = the same design with K = 0); PID reads
+/// data/pid/x33_pid_gains.toml. Throws InputError for a bad file.
+[[nodiscard]] std::unique_ptr<FlightController> make_controller(ControllerKind kind,
+                                                                 const std::filesystem::path& design_file,
+                                                                 double dt);
+
+/// The PID gain table file (data/pid/x33_pid_gains.toml) and its table size.
+[[nodiscard]] std::filesystem::path default_pid_file();
+[[nodiscard]] std::size_t pid_table_value_count(const std::filesystem::path& file = default_pid_file());
+
+}  // namespace thetad::verify

@@ -1,0 +1,57 @@
+// Rigid-body rotational truth model: attitude quaternion + body rates, time-varying
+// inertia, fixed-step RK4 (DESIGN §6).
+//
+// Conventions: q maps body to the launch (inertial, north-east-down) frame,
+// v_launch = q * v_body; q-dot = 1/2 q (x) [0, omega]. Euler angles are the
+// paper's 3-2-1 sequence (yaw psi, pitch theta, roll phi; R = Rz(psi) Ry(theta)
+// Rx(phi)), whose kinematics are Eq. (23)-(24). Vertical at launch is theta = 90 deg.
+//
+// Dynamics (Euler's equation for a body whose inertia changes as propellant burns,
+// jet damping neglected): d(I w)/dt = tau - w x (I w), i.e.
+//     I w-dot = tau - w x (I w) - I-dot w.
+// The controller's design model (Eq. 21) drops I-dot w; the truth keeps it.
+#pragma once
+
+#include <Eigen/Dense>
+#include <Eigen/Geometry>
+
+namespace thetad::verify {
+
+struct RigidBodyState {
+  Eigen::Quaterniond q = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d omega = Eigen::Vector3d::Zero();  ///< body rates, rad/s
+};
+
+/// Inertia at the start, middle and end of one RK4 step, and its (constant over
+/// the step) rate of change.
+struct InertiaSamples {
+  Eigen::Matrix3d start = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d mid = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d end = Eigen::Matrix3d::Identity();
+  Eigen::Matrix3d rate = Eigen::Matrix3d::Zero();
+  static InertiaSamples constant(const Eigen::Matrix3d& I) { return {I, I, I, Eigen::Matrix3d::Zero()}; }
+};
+
+/// omega-dot from I w-dot = tau - w x (I w) - I-dot w.
+[[nodiscard]] Eigen::Vector3d angular_acceleration(const Eigen::Matrix3d& I, const Eigen::Matrix3d& Idot,
+                                                   const Eigen::Vector3d& omega, const Eigen::Vector3d& torque) noexcept;
+
+/// One classical RK4 step of length h with the torque held (zero-order hold over
+/// the step), then the quaternion renormalized. Cost: 4 derivative evaluations,
+/// 3 3x3 solves. Global error O(h^4) for smooth I(t).
+void rk4_step(RigidBodyState& s, const Eigen::Vector3d& torque, const InertiaSamples& inertia, double h) noexcept;
+
+/// 3-2-1 Euler angles [phi, theta, psi] of q (rad). theta in [-pi/2, pi/2]; at
+/// exactly +-90 deg phi and psi are not individually defined (gimbal lock, Eq. 24
+/// is singular) and the split returned is the one atan2 gives.
+[[nodiscard]] Eigen::Vector3d euler_321(const Eigen::Quaterniond& q) noexcept;
+/// Quaternion of 3-2-1 Euler angles [phi, theta, psi].
+[[nodiscard]] Eigen::Quaterniond quaternion_from_euler_321(const Eigen::Vector3d& euler) noexcept;
+/// Eq. (24): S(gamma) with gamma = [phi, theta, psi], gamma-dot = S omega (Eq. 23).
+[[nodiscard]] Eigen::Matrix3d euler_rate_matrix(const Eigen::Vector3d& euler) noexcept;
+/// Tracking error angles: the 3-2-1 angles of the error rotation q_c^-1 (x) q,
+/// each in (-pi, pi]. Equals gamma - gamma_c to first order away from gimbal
+/// lock and stays small and continuous near it (DESIGN §5).
+[[nodiscard]] Eigen::Vector3d error_angles(const Eigen::Quaterniond& q, const Eigen::Quaterniond& q_cmd) noexcept;
+
+}  // namespace thetad::verify

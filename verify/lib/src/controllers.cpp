@@ -1,0 +1,160 @@
+// GCC 12 at -O3 reports a false -Wmaybe-uninitialized inside Eigen's
+// ConditionEstimator (rcond of the 9x9 LU used by the CARE solvers) when the
+// SDRE controller is instantiated here; Eigen initializes the vector before use.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include "thetad/verify/controllers.hpp"
+
+#include "toml_strict.hpp"
+
+#include <thetad/reference/pid.hpp>
+#include <thetad/reference/sdre.hpp>
+#include <thetad/rlv_model.hpp>
+#include <thetad/theta_d.hpp>
+
+#include <Eigen/SVD>
+
+#include <cmath>
+
+namespace thetad::verify {
+
+namespace {
+
+// ----------------------------------------------------------------------------------
+// theta-D (K = 2), LQR (K = 0, T0 only) and SDRE on the paper's RLV model: all three
+// share the state assembly, the model and the design (same Q, G = B R^-1 B^T).
+template <class Law>
+class RlvFlight final : public FlightController {
+ public:
+  explicit RlvFlight(const RlvDesignParameters& p) : ctl_(make_rlv_model(p), make_rlv_design(p)) {}
+
+  bool step(const ControllerInput& in, Eigen::Vector3d& torque) noexcept override {
+    const Eigen::Vector3d e = rlv_error_angles(in.euler_sensed, in.euler_cmd);
+    integral_ += in.dt * e;
+    x_ = rlv_state(integral_, in.rate_sensed, e);
+    t_ = in.t;
+    auto& m = ctl_.model();
+    m.set_inertia(in.inertia);
+    m.set_sensed_attitude(in.euler_sensed);
+    Eigen::Matrix<double, 3, 1> u;
+    const ControlStatus st = ctl_.control(x_, in.t, u);
+    torque = u;
+    return st == ControlStatus::Ok;
+  }
+
+  double sigma_max_p() noexcept override {
+    Eigen::Matrix<double, 9, 9> P;
+    if (ctl_.gain(x_, t_, P) != ControlStatus::Ok) return 0.0;
+    // symmetric P: largest |eigenvalue| = largest singular value
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 9, 9>> es(P, Eigen::EigenvaluesOnly);
+    return es.eigenvalues().cwiseAbs().maxCoeff();
+  }
+
+ private:
+  Law ctl_;
+  Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 9, 1> x_ = Eigen::Matrix<double, 9, 1>::Zero();
+  double t_ = 0;
+};
+
+// ----------------------------------------------------------------------------------
+// Gain-scheduled PID baseline on the same error angles.
+class PidFlight final : public FlightController {
+ public:
+  PidFlight(reference::PidGainTable table, reference::PidSettings s) : pid_(std::move(table), s) {}
+
+  bool step(const ControllerInput& in, Eigen::Vector3d& torque) noexcept override {
+    const Eigen::Vector3d e = rlv_error_angles(in.euler_sensed, in.euler_cmd);
+    return pid_.control(e, in.rate_sensed, in.velocity, torque) == reference::PidStatus::Ok;
+  }
+
+ private:
+  reference::GainScheduledPid pid_;
+};
+
+struct PidFile {
+  reference::PidGainTable table;
+  double integrator_limit = 0.5;
+};
+
+PidFile load_pid_file(const std::filesystem::path& file) {
+  const std::string fname = file.string();
+  toml::table root = detail::parse_toml_file(file);
+  detail::StrictTable top(root, fname, "");
+  detail::StrictTable s(top.table("pid"), fname, "pid");
+  PidFile out;
+  out.integrator_limit = s.number("integrator_limit_rad_s", 1e-6, 100.0);
+  if (s.string("schedule") != "velocity_m_s") s.fail("schedule", "only 'velocity_m_s' is supported");
+  const toml::array& cols = s.array("columns");
+  if (cols.size() != 10) s.fail("columns", "expected 10 columns");
+  const toml::array& rows = s.array("rows");
+  for (const auto& r : rows) {
+    const toml::array* ra = r.as_array();
+    if (!ra) detail::fail_at(fname, r.source(), "pid.rows", "expected an array row");
+    auto v = s.numbers_of(*ra, "rows", 10, 0.0, 1e12);
+    out.table.breakpoints.push_back(v[0]);
+    for (std::size_t a = 0; a < 3; ++a) {
+      out.table.kp[a].push_back(v[1 + a]);
+      out.table.ki[a].push_back(v[4 + a]);
+      out.table.kd[a].push_back(v[7 + a]);
+    }
+  }
+  s.finish();
+  top.finish();
+  try {
+    out.table.validate();
+  } catch (const std::invalid_argument& e) {
+    throw InputError(fname, 0, 0, e.what());
+  }
+  return out;
+}
+
+RlvDesignParameters load_design(const std::filesystem::path& /*file*/) {
+  // TODO(H2 design_file.hpp): read data/designs/rlv_ascent.toml. Until the loader
+  // lands, the design is the recovered one of DESIGN §5 (the library defaults).
+  return RlvDesignParameters{};
+}
+
+}  // namespace
+
+std::filesystem::path default_pid_file() { return std::filesystem::path(THETAD_DATA_DIR) / "pid" / "x33_pid_gains.toml"; }
+
+std::size_t pid_table_value_count(const std::filesystem::path& file) { return load_pid_file(file).table.value_count(); }
+
+std::unique_ptr<FlightController> make_controller(ControllerKind kind, const std::filesystem::path& design_file,
+                                                  double dt) {
+  switch (kind) {
+    case ControllerKind::ThetaD:
+    case ControllerKind::Lqr: {
+      RlvDesignParameters p = load_design(design_file);
+      if (kind == ControllerKind::Lqr) {
+        p.terms = 0;
+        p.k.clear();
+        p.a.clear();
+      }
+      try {
+        return std::make_unique<RlvFlight<ThetaDController<RlvAttitudeModel>>>(p);
+      } catch (const std::invalid_argument& e) {
+        throw InputError(design_file.string(), 0, 0, e.what());
+      }
+    }
+    case ControllerKind::Sdre: {
+      try {
+        return std::make_unique<RlvFlight<reference::SdreController<RlvAttitudeModel>>>(load_design(design_file));
+      } catch (const std::invalid_argument& e) {
+        throw InputError(design_file.string(), 0, 0, e.what());
+      }
+    }
+    case ControllerKind::Pid: {
+      PidFile f = load_pid_file(default_pid_file());
+      reference::PidSettings s;
+      s.dt = dt;
+      s.integrator_limit = f.integrator_limit;
+      return std::make_unique<PidFlight>(std::move(f.table), s);
+    }
+  }
+  throw InputError("unknown controller kind");
+}
+
+}  // namespace thetad::verify

@@ -1,0 +1,101 @@
+#include "thetad/verify/effectors.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace thetad::verify {
+
+EffectivenessMatrix effectiveness(const Vehicle& v, double qbar, double quadrant_thrust,
+                                  const EffectorVector& scale) noexcept {
+  EffectivenessMatrix B;
+  for (int j = 0; j < kNumEffectors; ++j) {
+    const auto& e = v.effectors[static_cast<std::size_t>(j)];
+    const double k = e.engine ? quadrant_thrust : qbar;
+    B.col(j) = (k * scale[j]) * e.moment;
+  }
+  return B;
+}
+
+AllocationResult allocate(const EffectivenessMatrix& B, const Eigen::Vector3d& tau, const EffectorVector& lo,
+                          const EffectorVector& hi, const EffectorVector& weight, EffectorVector& delta) noexcept {
+  AllocationResult res;
+  Eigen::Matrix<bool, kNumEffectors, 1> frozen = Eigen::Matrix<bool, kNumEffectors, 1>::Constant(false);
+  delta.setZero();
+  // Start from the centre of the reachable interval when 0 is not reachable
+  // (rate limits): the frozen ones are then clamped on the first pass.
+  for (int pass = 1; pass <= kNumEffectors; ++pass) {
+    res.passes = pass;
+    // residual torque for the free effectors
+    Eigen::Vector3d r = tau;
+    EffectorVector w = weight;
+    for (int j = 0; j < kNumEffectors; ++j) {
+      if (frozen[j]) {
+        r -= B.col(j) * delta[j];
+        w[j] = 0.0;
+      }
+    }
+    const EffectivenessMatrix BW = B * w.asDiagonal();
+    Eigen::Matrix3d M = BW * B.transpose();
+    // Tikhonov floor: keeps the solve finite when the free set loses rank (e.g.
+    // qbar = 0 and few engines left); relative to the matrix scale.
+    const double floor = 1e-10 * std::max(M.trace(), 1e-300);
+    M.diagonal().array() += floor;
+    const Eigen::Vector3d lambda = M.ldlt().solve(r);
+    const EffectorVector free_delta = BW.transpose() * lambda;
+    bool violated = false;
+    for (int j = 0; j < kNumEffectors; ++j) {
+      if (frozen[j]) continue;
+      delta[j] = free_delta[j];
+    }
+    // freeze every violator at its bound
+    for (int j = 0; j < kNumEffectors; ++j) {
+      if (frozen[j]) continue;
+      if (delta[j] > hi[j]) {
+        delta[j] = hi[j];
+        frozen[j] = true;
+        violated = true;
+      } else if (delta[j] < lo[j]) {
+        delta[j] = lo[j];
+        frozen[j] = true;
+        violated = true;
+      }
+    }
+    if (!violated) break;
+    if (frozen.all()) break;
+  }
+  for (int j = 0; j < kNumEffectors; ++j) {
+    delta[j] = std::clamp(delta[j], lo[j], hi[j]);
+    if (delta[j] <= lo[j] || delta[j] >= hi[j]) {
+      if (hi[j] > lo[j]) ++res.saturated;
+    }
+  }
+  res.achieved = B * delta;
+  return res;
+}
+
+bool ActuatorBank::step(const EffectorVector& command, double h) noexcept {
+  bool limited = false;
+  for (int j = 0; j < kNumEffectors; ++j) {
+    if (locked[j]) {
+      position[j] = lock_position[j];
+      continue;
+    }
+    const double c = std::clamp(command[j], lo[j], hi[j]);
+    if (c != command[j]) limited = true;
+    // exact first-order-lag response over h, then the rate limit
+    const double target = c + (position[j] - c) * std::exp(-h / lag[j]);
+    double d = target - position[j];
+    const double dmax = rate[j] * h;
+    if (d > dmax) {
+      d = dmax;
+      limited = true;
+    } else if (d < -dmax) {
+      d = -dmax;
+      limited = true;
+    }
+    position[j] = std::clamp(position[j] + d, lo[j], hi[j]);
+  }
+  return limited;
+}
+
+}  // namespace thetad::verify

@@ -1,0 +1,278 @@
+// Scenario files (data/scenarios/Sxx_*.toml) -> Scenario; format in data/scenarios/README.md.
+#include "thetad/verify/simulation.hpp"
+
+#include "toml_strict.hpp"
+
+#include <algorithm>
+#include <array>
+#include <cctype>
+#include <cmath>
+#include <map>
+
+namespace thetad::verify {
+
+InputError::InputError(std::string f, std::uint32_t l, std::uint32_t c, const std::string& m)
+    : std::runtime_error(f + ":" + std::to_string(l) + ":" + std::to_string(c) + ": " + m),
+      file(std::move(f)), line(l), column(c), message(m) {}
+
+InputError::InputError(const std::string& m) : std::runtime_error(m), message(m) {}
+
+namespace {
+constexpr std::array<std::string_view, kNumEffectors> kEffectorNames = {
+    "right_flap", "left_flap", "right_inboard_elevon", "left_inboard_elevon", "right_outboard_elevon",
+    "left_outboard_elevon", "right_rudder", "left_rudder",
+    "engine_upper_right", "engine_upper_left", "engine_lower_right", "engine_lower_left"};
+
+std::string lower(std::string_view s) {
+  std::string o(s);
+  for (auto& ch : o) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
+  return o;
+}
+
+using detail::StrictTable;
+
+Range read_range(StrictTable& s, std::string_view key, Range dflt, double lo, double hi) {
+  if (!s.has(key)) {
+    (void)s.node(key);
+    return dflt;
+  }
+  auto v = s.numbers(key, 2, lo, hi);
+  if (v[0] > v[1]) s.fail(key, "range [lo, hi] needs lo <= hi");
+  return {v[0], v[1]};
+}
+
+}  // namespace
+
+std::string_view to_string(Effector e) { return kEffectorNames[static_cast<std::size_t>(e)]; }
+
+std::optional<Effector> parse_effector(std::string_view name) {
+  for (std::size_t i = 0; i < kEffectorNames.size(); ++i) {
+    if (kEffectorNames[i] == name) return static_cast<Effector>(i);
+  }
+  return std::nullopt;
+}
+
+bool Dispersions::any() const noexcept {
+  auto spread = [](const Range& r) { return r.hi != r.lo; };
+  return spread(inertia_scale) || spread(cg_offset_m) || spread(aero_effectiveness_scale) ||
+         spread(engine_effectiveness_scale) || spread(actuator_bandwidth_scale) ||
+         spread(initial_attitude_error_deg) || spread(initial_rate_error_deg_s);
+}
+
+std::filesystem::path default_catalog_dir() { return std::filesystem::path(THETAD_DATA_DIR) / "scenarios"; }
+
+Scenario load_scenario(const std::filesystem::path& file) {
+  const std::string fname = file.string();
+  if (!std::filesystem::is_regular_file(file)) throw InputError(fname, 0, 0, "cannot open scenario file");
+  toml::table root = detail::parse_toml_file(file);
+  StrictTable top(root, fname, "");
+  Scenario sc;
+  sc.source_file = fname;
+  sc.id = top.string("id");
+  if (sc.id.size() != 3 || sc.id[0] != 'S' || !std::isdigit(static_cast<unsigned char>(sc.id[1])) ||
+      !std::isdigit(static_cast<unsigned char>(sc.id[2]))) {
+    top.fail("id", "must look like S01..S99, got '" + sc.id + "'");
+  }
+  sc.name = top.string("name");
+  sc.description = top.string("description");
+  sc.family = top.string("family");
+  static const std::array<std::string_view, 6> families = {"nominal", "engine", "surface", "wind", "dispersion",
+                                                           "combined"};
+  if (std::find(families.begin(), families.end(), sc.family) == families.end()) {
+    top.fail("family", "must be one of nominal, engine, surface, wind, dispersion, combined; got '" + sc.family + "'");
+  }
+
+  if (const toml::table* t = top.table_or_null("simulation")) {
+    StrictTable s(*t, fname, "simulation");
+    sc.thrust_reduction = s.boolean_or("thrust_reduction", true);
+    sc.controller_delay_cycles = static_cast<int>(s.number_or("controller_delay_cycles", 0.0, 0.0, 1.0));
+    if (s.has("controller_delay_cycles") && !s.raw().get("controller_delay_cycles")->is_integer()) {
+      s.fail("controller_delay_cycles", "expected an integer (0 or 1)");
+    }
+    sc.initial_pitch_deg = s.number_or("initial_pitch_deg", 90.0, 0.0, 90.0);
+    s.finish();
+  }
+  if (const toml::table* t = top.table_or_null("power_pack_out")) {
+    StrictTable s(*t, fname, "power_pack_out");
+    PowerPackOut p;
+    p.time_s = s.number("time_s", 0.0, 400.0);
+    p.thrust_fraction = s.number_or("thrust_fraction", 0.5, 0.3, 1.0);
+    s.finish();
+    sc.power_pack_out = p;
+  }
+  if (const toml::array* a = top.array_or_null("lock")) {
+    for (const auto& e : *a) {
+      const toml::table* et = e.as_table();
+      if (!et) detail::fail_at(fname, e.source(), "lock", "expected a table ([[lock]])");
+      StrictTable s(*et, fname, "lock");
+      EffectorLock lk;
+      const std::string name = s.string("effector");
+      auto id = parse_effector(name);
+      if (!id) {
+        s.fail("effector", "unknown effector name '" + name + "' (see data/scenarios/README.md for the 12 names)");
+      }
+      lk.effector = *id;
+      lk.start_s = s.number("start_s", 0.0, 400.0);
+      const bool engine = static_cast<int>(*id) >= kNumAeroSurfaces;
+      lk.angle_deg = engine ? s.number("throttle", -0.15, 0.15) : s.number("angle_deg", -30.0, 30.0);
+      lk.duration_s = s.number_or("duration_s", std::numeric_limits<double>::infinity(), 0.0, 400.0);
+      s.finish();
+      sc.locks.push_back(lk);
+    }
+  }
+  if (const toml::array* a = top.array_or_null("wind")) {
+    for (const auto& e : *a) {
+      const toml::table* et = e.as_table();
+      if (!et) detail::fail_at(fname, e.source(), "wind", "expected a table ([[wind]])");
+      StrictTable s(*et, fname, "wind");
+      Wind w;
+      const std::string kind = s.string("kind");
+      if (kind == "steady") {
+        w.kind = Wind::Kind::Steady;
+      } else if (kind == "shear") {
+        w.kind = Wind::Kind::Shear;
+      } else if (kind == "gust") {
+        w.kind = Wind::Kind::Gust;
+      } else if (kind == "crosswind") {
+        w.kind = Wind::Kind::Crosswind;
+      } else {
+        s.fail("kind", "must be steady, shear, gust or crosswind; got '" + kind + "'");
+      }
+      w.speed_m_s = s.number("speed_m_s", -150.0, 150.0);
+      if (w.kind != Wind::Kind::Crosswind) w.direction_deg = s.number_or("direction_deg", 0.0, -360.0, 360.0);
+      if (w.kind == Wind::Kind::Shear) {
+        w.altitude_start_m = s.number("altitude_start_m", 0.0, 1e5);
+        w.altitude_end_m = s.number("altitude_end_m", 0.0, 1e5);
+        if (!(w.altitude_end_m > w.altitude_start_m)) s.fail("altitude_end_m", "must be > altitude_start_m");
+      }
+      if (w.kind == Wind::Kind::Gust) {
+        w.time_s = s.number_or("time_s", -1.0, 0.0, 400.0);
+        w.duration_s = s.number("duration_s", 0.1, 60.0);
+      }
+      s.finish();
+      sc.winds.push_back(w);
+    }
+  }
+  if (const toml::table* t = top.table_or_null("sensors")) {
+    StrictTable s(*t, fname, "sensors");
+    sc.sensors.attitude_noise_deg = s.number_or("attitude_noise_deg", 0.0, 0.0, 2.0);
+    sc.sensors.rate_noise_deg_s = s.number_or("rate_noise_deg_s", 0.0, 0.0, 2.0);
+    if (s.has("attitude_bias_deg")) {
+      auto b = s.numbers("attitude_bias_deg", 3, -2.0, 2.0);
+      std::copy(b.begin(), b.end(), sc.sensors.attitude_bias_deg.begin());
+    }
+    if (s.has("rate_bias_deg_s")) {
+      auto b = s.numbers("rate_bias_deg_s", 3, -1.0, 1.0);
+      std::copy(b.begin(), b.end(), sc.sensors.rate_bias_deg_s.begin());
+    }
+    s.finish();
+  }
+  if (const toml::table* t = top.table_or_null("dispersions")) {
+    StrictTable s(*t, fname, "dispersions");
+    auto& d = sc.dispersions;
+    d.inertia_scale = read_range(s, "inertia_scale", d.inertia_scale, 0.5, 1.5);
+    d.cg_offset_m = read_range(s, "cg_offset_m", d.cg_offset_m, -0.5, 0.5);
+    d.aero_effectiveness_scale = read_range(s, "aero_effectiveness_scale", d.aero_effectiveness_scale, 0.3, 1.5);
+    d.engine_effectiveness_scale =
+        read_range(s, "engine_effectiveness_scale", d.engine_effectiveness_scale, 0.3, 1.5);
+    d.actuator_bandwidth_scale = read_range(s, "actuator_bandwidth_scale", d.actuator_bandwidth_scale, 0.2, 3.0);
+    d.initial_attitude_error_deg =
+        read_range(s, "initial_attitude_error_deg", d.initial_attitude_error_deg, -10.0, 10.0);
+    d.initial_rate_error_deg_s = read_range(s, "initial_rate_error_deg_s", d.initial_rate_error_deg_s, -5.0, 5.0);
+    s.finish();
+  }
+  if (const toml::table* t = top.table_or_null("criteria")) {
+    StrictTable s(*t, fname, "criteria");
+    auto& c = sc.criteria;
+    c.max_euler_error_deg = s.number_or("max_euler_error_deg", c.max_euler_error_deg, 0.01, 90.0);
+    c.max_euler_error_window_deg = s.number_or("max_euler_error_window_deg", c.max_euler_error_window_deg, 0.01, 90.0);
+    c.thrust_reduction_window_s = read_range(s, "thrust_reduction_window_s", c.thrust_reduction_window_s, 0.0, 400.0);
+    c.max_body_rate_deg_s = s.number_or("max_body_rate_deg_s", c.max_body_rate_deg_s, 0.01, 90.0);
+    c.cutoff_time_s = read_range(s, "cutoff_time_s", c.cutoff_time_s, 0.0, 400.0);
+    c.max_saturation_time_s = s.number_or("max_saturation_time_s", c.max_saturation_time_s, 0.0, 400.0);
+    c.settle_time_s = s.number_or("settle_time_s", c.settle_time_s, 0.0, 100.0);
+    s.finish();
+  }
+  top.finish();
+  return sc;
+}
+
+std::vector<Scenario> load_catalog(const std::filesystem::path& dir) {
+  if (!std::filesystem::is_directory(dir)) throw InputError(dir.string(), 0, 0, "scenario catalog directory not found");
+  std::vector<std::filesystem::path> files;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const auto name = e.path().filename().string();
+    if (e.is_regular_file() && e.path().extension() == ".toml" && !name.empty() && name[0] == 'S') {
+      files.push_back(e.path());
+    }
+  }
+  std::sort(files.begin(), files.end());
+  std::vector<Scenario> out;
+  std::map<std::string, std::string> seen;
+  for (const auto& f : files) {
+    Scenario s = load_scenario(f);
+    if (auto it = seen.find(s.id); it != seen.end()) {
+      throw InputError(f.string(), 1, 1, "key 'id': duplicate scenario id '" + s.id + "' (also in " + it->second + ")");
+    }
+    seen[s.id] = f.string();
+    out.push_back(std::move(s));
+  }
+  std::sort(out.begin(), out.end(), [](const Scenario& a, const Scenario& b) { return a.id < b.id; });
+  return out;
+}
+
+const Scenario& find_scenario(const std::vector<Scenario>& catalog, std::string_view id_or_path) {
+  const std::string want = lower(id_or_path);
+  for (const auto& s : catalog) {
+    if (lower(s.id) == want) return s;
+  }
+  std::error_code ec;
+  if (std::filesystem::exists(std::filesystem::path(id_or_path), ec)) {
+    const auto canon = std::filesystem::weakly_canonical(std::filesystem::path(id_or_path), ec);
+    for (const auto& s : catalog) {
+      if (std::filesystem::weakly_canonical(s.source_file, ec) == canon) return s;
+    }
+  }
+  throw InputError("scenario '" + std::string(id_or_path) + "' is not in the catalog (ids S01..S" +
+                   (catalog.empty() ? std::string("??") : catalog.back().id.substr(1)) + ")");
+}
+
+Scenario resolve_scenario(std::string_view id_or_path) {
+  const std::filesystem::path p{std::string(id_or_path)};
+  std::error_code ec;
+  if (std::filesystem::is_regular_file(p, ec)) return load_scenario(p);
+  const auto catalog = load_catalog();
+  return find_scenario(catalog, id_or_path);
+}
+
+ControllerKind parse_controller(std::string_view name) {
+  const std::string n = lower(name);
+  if (n == "thetad" || n == "theta-d" || n == "theta_d") return ControllerKind::ThetaD;
+  if (n == "sdre") return ControllerKind::Sdre;
+  if (n == "lqr") return ControllerKind::Lqr;
+  if (n == "pid") return ControllerKind::Pid;
+  throw InputError("unknown controller '" + std::string(name) + "' (expected thetad, sdre, lqr or pid)");
+}
+
+std::string_view to_string(ControllerKind kind) noexcept {
+  switch (kind) {
+    case ControllerKind::ThetaD: return "thetad";
+    case ControllerKind::Sdre: return "sdre";
+    case ControllerKind::Lqr: return "lqr";
+    case ControllerKind::Pid: return "pid";
+  }
+  return "?";
+}
+
+void RunOptions::validate() const {
+  if (!(history_rate_hz > 0.0 && history_rate_hz <= 50.0)) {
+    throw InputError("RunOptions.history_rate_hz must be in (0, 50], got " + std::to_string(history_rate_hz));
+  }
+  const double ratio = sim_rate_hz / 50.0;
+  if (!(sim_rate_hz >= 200.0 && std::abs(ratio - std::round(ratio)) < 1e-9 && sim_rate_hz <= 20000.0)) {
+    throw InputError("RunOptions.sim_rate_hz must be >= 200, <= 20000 and a multiple of 50, got " +
+                     std::to_string(sim_rate_hz));
+  }
+}
+
+}  // namespace thetad::verify

@@ -1,0 +1,2 @@
+# Gain-scheduled PID baseline (reference/pid.hpp): unit tests, label unit.
+thetad_add_gtest(thetad_pid_test SOURCES pid_test.cpp LIBS thetad::reference LABELS unit)

@@ -1,0 +1,108 @@
+// Closed-loop ascents in the truth simulation: the paper's three cases with theta-D,
+// the vertical-launch singularity, determinism, and the PID baseline.
+#include "thetad/verify/simulation.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace {
+
+using namespace thetad::verify;
+
+const std::vector<Scenario>& catalog() {
+  static const std::vector<Scenario> c = load_catalog();
+  return c;
+}
+
+RunResult fly(const std::string& id, ControllerKind k, std::uint64_t seed = 1) {
+  RunOptions o;
+  o.controller = k;
+  o.seed = seed;
+  o.record_history = true;
+  return run_scenario(find_scenario(catalog(), id), o);
+}
+
+std::string describe(const RunResult& r) { return dump_json(to_json(r, true)); }
+
+// Paper levels (Sec. V): Euler errors within 2 deg except <= 4 deg around the thrust
+// reduction near 150 s, body rates <= 3 deg/s, cutoff ~200 s.
+TEST(Flight, ThetaDNominalAscentMeetsThePapersLevels) {
+  const RunResult r = fly("S01", ControllerKind::ThetaD);
+  EXPECT_TRUE(r.passed) << describe(r);
+  EXPECT_FALSE(r.metrics.diverged);
+  EXPECT_LE(r.metrics.max_euler_error_deg, 2.0);
+  EXPECT_LE(r.metrics.max_euler_error_window_deg, 4.0);
+  EXPECT_LE(r.metrics.max_body_rate_deg_s, 3.0);
+  EXPECT_NEAR(r.metrics.cutoff_time_s, 200.0, 6.0);
+  EXPECT_EQ(r.metrics.controller_failures, 0);
+}
+
+TEST(Flight, ThetaDRightInboardElevonLockedAt10DegFrom50sFor30sMeetsThePapersLevels) {
+  const RunResult r = fly("S08", ControllerKind::ThetaD);
+  EXPECT_TRUE(r.passed) << describe(r);
+  EXPECT_LE(r.metrics.max_euler_error_deg, 2.0);
+  EXPECT_LE(r.metrics.max_body_rate_deg_s, 3.0);
+}
+
+TEST(Flight, ThetaDPowerPackOutAt105sMeetsThePapersLevelsAndStretchesCutoff) {
+  const RunResult r = fly("S05", ControllerKind::ThetaD);
+  EXPECT_TRUE(r.passed) << describe(r);
+  EXPECT_LE(r.metrics.max_euler_error_deg, 2.0);
+  EXPECT_LE(r.metrics.max_euler_error_window_deg, 2.0);  // no scheduled reduction after a PPO
+  EXPECT_LE(r.metrics.max_body_rate_deg_s, 3.0);
+  EXPECT_NEAR(r.metrics.cutoff_time_s, 275.0, 10.0);     // paper: ~200 s -> ~275 s
+}
+
+// tan(theta), 1/cos(theta) are infinite at the exact vertical launch attitude; the
+// model's pitch guard must keep the commanded torques finite and within the
+// vehicle's authority (a few MN m), from the first cycle on.
+TEST(Flight, LaunchExactlyAtNinetyDegreesGivesFiniteBoundedTorques) {
+  Scenario s = find_scenario(catalog(), "S01");
+  ASSERT_EQ(s.initial_pitch_deg, 90.0);
+  RunOptions o;
+  o.controller = ControllerKind::ThetaD;
+  o.history_rate_hz = 50.0;
+  const RunResult r = run_scenario(s, o);
+  EXPECT_EQ(r.metrics.controller_failures, 0);
+  for (double peak : r.metrics.torque_peak_Nm) {
+    EXPECT_TRUE(std::isfinite(peak));
+    EXPECT_LT(peak, 3e6);
+  }
+  ASSERT_GT(r.history.rows.size(), 50u);
+  EXPECT_NEAR(r.history.rows[0][2], 90.0, 1e-9);  // first sample: commanded pitch still vertical
+}
+
+TEST(Flight, SameSeedGivesByteIdenticalMetricsJson) {
+  // a dispersed, noisy scenario: the seed drives everything random
+  const RunResult a = fly("S40", ControllerKind::ThetaD, 42);
+  const RunResult b = fly("S40", ControllerKind::ThetaD, 42);
+  const RunResult c = fly("S40", ControllerKind::ThetaD, 43);
+  EXPECT_EQ(dump_json(to_json(a)), dump_json(to_json(b)));
+  EXPECT_NE(dump_json(to_json(a)), dump_json(to_json(c)));
+}
+
+TEST(Flight, PidBaselineFliesTheNominalAscent) {
+  const RunResult r = fly("S01", ControllerKind::Pid);
+  EXPECT_FALSE(r.metrics.diverged) << describe(r);
+  EXPECT_TRUE(r.passed) << describe(r);
+}
+
+TEST(Flight, LqrWithT0OnlyFliesTheNominalAscentToCutoff) {
+  const RunResult r = fly("S01", ControllerKind::Lqr);
+  EXPECT_FALSE(r.metrics.diverged) << describe(r);
+  EXPECT_NEAR(r.metrics.cutoff_time_s, 200.0, 6.0);
+}
+
+TEST(Flight, HistoryHasTheDocumentedColumnsAtTheRequestedRate) {
+  const RunResult r = fly("S01", ControllerKind::ThetaD);
+  ASSERT_FALSE(r.history.rows.empty());
+  EXPECT_EQ(r.history.columns.front(), "time_s");
+  EXPECT_EQ(r.history.rows.front().size(), r.history.columns.size());
+  const double dt = r.history.rows[1][0] - r.history.rows[0][0];
+  EXPECT_NEAR(dt, 0.1, 1e-9);  // default 10 Hz
+  EXPECT_NEAR(r.history.rows.back()[0], r.metrics.cutoff_time_s, 0.2);
+}
+
+}  // namespace

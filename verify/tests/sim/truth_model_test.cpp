@@ -1,0 +1,151 @@
+// Truth model: conservation laws, RK4 order, quaternion norm, Eq. (23) kinematics.
+#include "thetad/verify/truth_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+namespace {
+
+using namespace thetad::verify;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+Eigen::Matrix3d vehicle_like_inertia() {
+  Eigen::Matrix3d I;
+  I << 1.6e6, 0, -1.0e5, 0, 4.0e6, 0, -1.0e5, 0, 4.6e6;
+  return I;
+}
+
+Eigen::Vector3d inertial_momentum(const RigidBodyState& s, const Eigen::Matrix3d& I) { return s.q * (I * s.omega); }
+
+RigidBodyState integrate_free(const Eigen::Vector3d& w0, double h, double T) {
+  RigidBodyState s;
+  s.q = quaternion_from_euler_321(Eigen::Vector3d(0.1, 0.7, -0.3));
+  s.omega = w0;
+  const auto in = InertiaSamples::constant(vehicle_like_inertia());
+  const int n = static_cast<int>(std::lround(T / h));
+  for (int k = 0; k < n; ++k) rk4_step(s, Eigen::Vector3d::Zero(), in, h);
+  return s;
+}
+
+TEST(TruthModel, TorqueFreeBodyConservesAngularMomentumAndEnergy) {
+  const Eigen::Matrix3d I = vehicle_like_inertia();
+  RigidBodyState s;
+  s.q = quaternion_from_euler_321(Eigen::Vector3d(0.1, 0.7, -0.3));
+  s.omega = Eigen::Vector3d(0.2, 0.05, 0.1);  // tumbling close to the intermediate axis
+  const Eigen::Vector3d H0 = inertial_momentum(s, I);
+  const double E0 = 0.5 * s.omega.dot(I * s.omega);
+  const auto in = InertiaSamples::constant(I);
+  double worst_h = 0, worst_e = 0;
+  for (int k = 0; k < 200 * 200; ++k) {  // 200 s at 200 Hz
+    rk4_step(s, Eigen::Vector3d::Zero(), in, 1.0 / 200);
+    worst_h = std::max(worst_h, (inertial_momentum(s, I) - H0).norm() / H0.norm());
+    worst_e = std::max(worst_e, std::abs(0.5 * s.omega.dot(I * s.omega) - E0) / E0);
+  }
+  // RK4 local error ~ (w h)^5 ~ 1e-15 per step: drift over 4e4 steps stays ~1e-10.
+  EXPECT_LT(worst_h, 1e-9);
+  EXPECT_LT(worst_e, 1e-9);
+}
+
+TEST(TruthModel, Rk4GlobalErrorConvergesAtFourthOrder) {
+  const Eigen::Vector3d w0(0.8, 0.3, -0.5);
+  const double T = 20.0;
+  const RigidBodyState ref = integrate_free(w0, 1.0 / 1600, T);
+  auto err = [&](double h) {
+    const RigidBodyState s = integrate_free(w0, h, T);
+    return (s.omega - ref.omega).norm() + s.q.angularDistance(ref.q);
+  };
+  const double e1 = err(1.0 / 25), e2 = err(1.0 / 50), e3 = err(1.0 / 100);
+  const double order12 = std::log2(e1 / e2), order23 = std::log2(e2 / e3);
+  EXPECT_NEAR(order12, 4.0, 0.3) << e1 << " " << e2;
+  EXPECT_NEAR(order23, 4.0, 0.3) << e2 << " " << e3;
+}
+
+TEST(TruthModel, QuaternionStaysUnitUnderTorque) {
+  RigidBodyState s;
+  const auto in = InertiaSamples::constant(vehicle_like_inertia());
+  double worst = 0;
+  for (int k = 0; k < 40000; ++k) {
+    const double t = k / 200.0;
+    rk4_step(s, Eigen::Vector3d(1e5 * std::sin(t), 2e5 * std::cos(0.3 * t), -5e4), in, 1.0 / 200);
+    worst = std::max(worst, std::abs(s.q.norm() - 1.0));
+  }
+  EXPECT_LT(worst, 1e-14);
+}
+
+// With I(t) varying and no torque, d(I w)/dt = -w x (I w): the inertial angular
+// momentum is still conserved -- only if the I-dot w term is kept.
+TEST(TruthModel, TimeVaryingInertiaKeepsInertialMomentumOnlyWithIdotTerm) {
+  const Eigen::Matrix3d I0 = vehicle_like_inertia();
+  const Eigen::Matrix3d Idot = -0.004 * I0;  // loses 0.4 %/s, like a propellant burn
+  const double h = 1.0 / 200;
+  RigidBodyState s;
+  s.omega = Eigen::Vector3d(0.05, 0.02, -0.03);
+  const Eigen::Vector3d H0 = inertial_momentum(s, I0);
+  RigidBodyState wrong = s;
+  for (int k = 0; k < 200 * 100; ++k) {
+    const double t = k * h;
+    InertiaSamples in{I0 + t * Idot, I0 + (t + h / 2) * Idot, I0 + (t + h) * Idot, Idot};
+    rk4_step(s, Eigen::Vector3d::Zero(), in, h);
+    InertiaSamples no_idot = in;
+    no_idot.rate.setZero();
+    rk4_step(wrong, Eigen::Vector3d::Zero(), no_idot, h);
+  }
+  const Eigen::Matrix3d I1 = I0 + 100.0 * Idot;
+  EXPECT_LT((inertial_momentum(s, I1) - H0).norm() / H0.norm(), 1e-9);
+  EXPECT_GT((inertial_momentum(wrong, I1) - H0).norm() / H0.norm(), 0.1);  // the design model's Eq. 21 would drift
+}
+
+TEST(TruthModel, EulerAnglesRoundTripThroughTheQuaternion) {
+  for (double phi : {-2.5, -0.4, 0.0, 1.0, 3.0}) {
+    for (double theta : {-1.4, -0.5, 0.0, 0.8, 1.5}) {
+      for (double psi : {-3.0, -1.0, 0.2, 2.9}) {
+        const Eigen::Vector3d e(phi, theta, psi);
+        EXPECT_LT((euler_321(quaternion_from_euler_321(e)) - e).cwiseAbs().maxCoeff(), 1e-12);
+      }
+    }
+  }
+}
+
+// Eq. (23): gamma-dot = S(gamma) omega. Differentiate the Euler angles extracted from
+// the integrated quaternion and compare, at pitch angles away from 90 deg.
+TEST(TruthModel, EulerRatesFromQuaternionMatchEq23AwayFromGimbalLock) {
+  for (double theta0 : {0.0, 30.0, 60.0, 80.0}) {
+    RigidBodyState s;
+    s.q = quaternion_from_euler_321(Eigen::Vector3d(0.2, theta0 * kDeg, -0.4));
+    s.omega = Eigen::Vector3d(0.03, -0.02, 0.04);
+    const auto in = InertiaSamples::constant(vehicle_like_inertia());
+    const double h = 1e-3;
+    for (int k = 0; k < 200; ++k) {
+      const Eigen::Vector3d g0 = euler_321(s.q);
+      const Eigen::Vector3d predicted = euler_rate_matrix(g0) * s.omega;
+      RigidBodyState fwd = s, bwd = s;
+      bwd.omega = -s.omega;  // backward step: reverse the motion (torque-free, symmetric)
+      rk4_step(fwd, Eigen::Vector3d::Zero(), in, h);
+      rk4_step(bwd, Eigen::Vector3d::Zero(), in, h);
+      const Eigen::Vector3d numeric = (euler_321(fwd.q) - euler_321(bwd.q)) / (2 * h);
+      ASSERT_LT((numeric - predicted).norm(), 1e-5 * (1.0 + predicted.norm())) << "theta0 " << theta0;
+      s = fwd;
+    }
+  }
+}
+
+TEST(TruthModel, ErrorAnglesEqualEulerDifferencesToFirstOrderNearLevel) {
+  const Eigen::Vector3d cmd(0.0, 0.0, 0.0);
+  const Eigen::Vector3d d(0.01, -0.02, 0.015);
+  const Eigen::Vector3d e = error_angles(quaternion_from_euler_321(cmd + d), quaternion_from_euler_321(cmd));
+  EXPECT_LT((e - d).norm(), 1e-3 * d.norm());
+}
+
+TEST(TruthModel, ErrorAnglesStaySmallAtVerticalWhereEulerAnglesJump) {
+  // Vertical: a tiny rotation about the body x axis (up) swaps roll/yaw splits wildly
+  const Eigen::Quaterniond q_cmd = quaternion_from_euler_321(Eigen::Vector3d(0, 90 * kDeg, 0));
+  const Eigen::Quaterniond q = q_cmd * Eigen::Quaterniond(Eigen::AngleAxisd(1e-3, Eigen::Vector3d(0.6, 0.0, 0.8)));
+  const Eigen::Vector3d e = error_angles(q, q_cmd);
+  EXPECT_LT(e.norm(), 1.1e-3);
+  EXPECT_GT(e.norm(), 0.9e-3);
+  EXPECT_TRUE(euler_321(q).allFinite());
+}
+
+}  // namespace
