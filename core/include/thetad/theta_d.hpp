@@ -44,6 +44,7 @@
 #include <vector>
 
 #include "thetad/care.hpp"
+#include "thetad/lyapunov.hpp"
 #include "thetad/lyapunov_operator.hpp"
 #include "thetad/sdc_model.hpp"
 
@@ -86,6 +87,11 @@ struct ThetaDDesign {
   std::vector<double> k;                  ///< k_i, i = 1..K (Eq. 20), finite
   std::vector<double> a;                  ///< a_i, i = 1..K (Eq. 20), finite, >= 0
   CareOptions care{};                     ///< options of the offline CARE for T0
+  /// Newton-Kleinman refinement steps of T0 after the Schur solve (Kleinman 1968: solve
+  /// X+ Acl + Acl^T X+ = -(Q + X G0 X), Acl = A0 - G0 X); a step is kept only if it lowers
+  /// the CARE residual. The Schur solution of a badly scaled problem (the RLV's Q spans
+  /// 7 orders of magnitude) carries ~1e-8 relative error; one step brings it to ~1e-15.
+  int t0_refinement_steps = 2;
   LyapunovOperatorOptions lyapunov{};     ///< options of the Lyapunov operator
 
   /// Checks internal consistency. @throws std::invalid_argument naming the field and the
@@ -98,6 +104,42 @@ struct ThetaDDesign {
 
 namespace detail {
 [[noreturn]] void throw_invalid(const std::string& what);
+
+/// ||A^T X + X A - X G X + Q||_F / (2 ||X A||_F + ||X G X||_F + ||Q||_F) (as CareResult).
+template <int N>
+double care_residual(const Eigen::Matrix<double, N, N>& A, const Eigen::Matrix<double, N, N>& G,
+                     const Eigen::Matrix<double, N, N>& Q, const Eigen::Matrix<double, N, N>& X) {
+  const Eigen::Matrix<double, N, N> XA = X * A;
+  const Eigen::Matrix<double, N, N> XGX = X * G * X;
+  const double den = 2.0 * XA.norm() + XGX.norm() + Q.norm();
+  return den > 0.0 ? (XA + XA.transpose() - XGX + Q).norm() / den : 0.0;
+}
+
+/// Newton-Kleinman refinement of a stabilizing CARE solution in place (offline; allocates).
+/// Each step solves X+ Acl + Acl^T X+ = -(Q + X G X), Acl = A - G X (Bartels-Stewart), and
+/// is kept only if the residual decreases and A - G X+ stays Hurwitz.
+template <int N>
+void refine_care(const Eigen::Matrix<double, N, N>& A, const Eigen::Matrix<double, N, N>& G,
+                 const Eigen::Matrix<double, N, N>& Q, int steps, CareResult<N>& r) {
+  using Mat = Eigen::Matrix<double, N, N>;
+  double res = care_residual<N>(A, G, Q, r.X);
+  for (int it = 0; it < steps; ++it) {
+    const Mat acl = A - G * r.X;
+    Mat W = -(Q + r.X * G * r.X);
+    W = (0.5 * (W + W.transpose())).eval();
+    Mat Xn = solve_lyapunov(acl, W);
+    Xn = (0.5 * (Xn + Xn.transpose())).eval();
+    const double res_n = care_residual<N>(A, G, Q, Xn);
+    if (!(res_n < res)) break;
+    const Mat acl_n = A - G * Xn;
+    Eigen::EigenSolver<Mat> es(acl_n, false);
+    if (es.info() != Eigen::Success || !(es.eigenvalues().real().maxCoeff() < 0.0)) break;
+    r.X = Xn;
+    r.relative_residual = res_n;
+    r.closed_loop_eigenvalues = es.eigenvalues();
+    res = res_n;
+  }
+}
 double symmetry_tolerance(double norm) noexcept;
 
 template <class Mat>
@@ -163,6 +205,8 @@ void ThetaDDesign<N, M>::validate() const {
       throw_invalid("ThetaDDesign.a[" + std::to_string(i) + "] must be finite and >= 0, got " +
                     std::to_string(ai));
   }
+  if (t0_refinement_steps < 0)
+    throw_invalid("ThetaDDesign.t0_refinement_steps must be >= 0, got " + std::to_string(t0_refinement_steps));
   care.validate();
   lyapunov.validate();
 }
@@ -285,6 +329,7 @@ auto ThetaDController<Model>::synthesize_t0(const Model& model,
     detail::throw_invalid(std::string("ThetaDDesign: CARE(A0, G0, Q) of Eq. (11) has no stabilizing "
                                       "solution (is (A0, g0) stabilizable?): status ") +
                           to_string(r.status));
+  detail::refine_care<N>(design.A0, G0, design.Q, design.t0_refinement_steps, r);
   return r;
 }
 

@@ -1,0 +1,2 @@
+# theta-D core tests (issue 3): GoogleTest units and Catch2 specs.
+thetad_add_gtest(theta_d_test SOURCES theta_d_test.cpp LIBS thetad::core thetad::reference LABELS unit)

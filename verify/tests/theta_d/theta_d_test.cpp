@@ -1,0 +1,289 @@
+// Unit tests of the theta-D controller (core/include/thetad/theta_d.hpp):
+// the Lyapunov equations of Eqs. (12)-(14), the series-consistency orders against the
+// online SDRE, status reporting and design validation.
+// GCC 12 -O3 reports a false -Wmaybe-uninitialized inside Eigen's rcond estimator
+// (PartialPivLU::rcondEstimate, reached through CareSolver<9>); the location is Eigen's
+// header, so the pragma must precede every include.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <cstdio>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "test_models.hpp"
+#include "thetad/lyapunov.hpp"
+#include "thetad/reference/sdre.hpp"
+#include "thetad/rlv_model.hpp"
+#include "thetad/theta_d.hpp"
+
+namespace {
+
+using thetad::ControlStatus;
+using thetad::RlvAttitudeModel;
+using thetad::ThetaDController;
+using Eigen::MatrixXd;
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+Eigen::Matrix3d x33_like_inertia() {
+  Eigen::Matrix3d I;  // slug ft^2-sized, inverse of order 1e-6 as the paper states
+  I << 1.2e6, 0.0, -6.0e4, 0.0, 4.8e6, 0.0, -6.0e4, 0.0, 5.3e6;
+  return I;
+}
+
+// W_i of DESIGN §3 / Eqs. (12)-(14) from the terms T_0..T_{i-1}, written independently of
+// the controller (dynamic matrices, straight loops).
+MatrixXd reference_rhs(int i, const std::vector<MatrixXd>& T, const MatrixXd& At, const MatrixXd& M1,
+                       const MatrixXd& M2, const MatrixXd& G0) {
+  const auto t = [&](int j) -> const MatrixXd& { return T[static_cast<std::size_t>(j)]; };
+  MatrixXd W = -(t(i - 1) * At + At.transpose() * t(i - 1));
+  for (int j = 0; j <= i - 1; ++j) W += t(j) * M1 * t(i - 1 - j);
+  for (int j = 0; j <= i - 2; ++j) W += t(j) * M2 * t(i - 2 - j);
+  for (int j = 1; j <= i - 1; ++j) W += t(j) * G0 * t(i - j);
+  return W;
+}
+
+// Checks every T_i of the last call against L(T_i) = eps_i W_i; returns the worst
+// relative residual and the worst relative difference to an independent Bartels-Stewart
+// solve (thetad::solve_lyapunov).
+template <class Controller>
+std::pair<double, double> check_terms(const Controller& c, double t, const MatrixXd& At, const MatrixXd& M1,
+                                      const MatrixXd& M2) {
+  const MatrixXd acl = c.closed_loop_matrix();
+  const MatrixXd G0 = c.G0();
+  std::vector<MatrixXd> T;
+  for (int i = 0; i <= c.terms(); ++i) T.emplace_back(c.T(i));
+  double worst_res = 0.0, worst_bs = 0.0;
+  for (int i = 1; i <= c.terms(); ++i) {
+    const MatrixXd rhs = c.epsilon(i, t) * reference_rhs(i, T, At, M1, M2, G0);
+    const MatrixXd& Ti = T[static_cast<std::size_t>(i)];
+    const double res = (Ti * acl + acl.transpose() * Ti - rhs).norm() / rhs.norm();
+    const MatrixXd bs = thetad::solve_lyapunov(acl, MatrixXd(0.5 * (rhs + rhs.transpose())));
+    worst_res = std::max(worst_res, res);
+    worst_bs = std::max(worst_bs, (Ti - bs).norm() / bs.norm());
+    EXPECT_LT((Ti - Ti.transpose()).norm(), 1e-14 * Ti.norm()) << "T_" << i << " not symmetric";
+  }
+  return {worst_res, worst_bs};
+}
+
+thetad::RlvDesignParameters series_params(int terms) {
+  thetad::RlvDesignParameters p;
+  p.terms = terms;
+  p.k.assign(static_cast<std::size_t>(terms), 0.0);  // eps_i = 1: the pure perturbation series
+  p.a.assign(static_cast<std::size_t>(terms), 0.0);
+  return p;
+}
+
+// Least-squares slope of log(y) against log(x).
+double loglog_slope(const std::vector<double>& x, const std::vector<double>& y) {
+  const auto n = static_cast<double>(x.size());
+  double sx = 0, sy = 0, sxx = 0, sxy = 0;
+  for (std::size_t i = 0; i < x.size(); ++i) {
+    const double lx = std::log(x[i]), ly = std::log(y[i]);
+    sx += lx;
+    sy += ly;
+    sxx += lx * lx;
+    sxy += lx * ly;
+  }
+  return (n * sxy - sx * sy) / (n * sxx - sx * sx);
+}
+
+TEST(ThetaD, RlvCorrectionTermsSatisfyTheirLyapunovEquationsAtRandomStates) {
+  thetad::RlvDesignParameters p;  // paper design, K = 2, k = 1, a = 0.01
+  p.terms = 4;
+  p.k = {1.0, 1.0, 1.0, 1.0};
+  p.a = {0.01, 0.02, 0.05, 0.1};
+  ThetaDController<RlvAttitudeModel> c(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> th(60.0 * kDeg, 88.0 * kDeg), small(-0.2, 0.2), rate(-0.05, 0.05),
+      time(0.0, 200.0);
+  double worst_res = 0.0, worst_bs = 0.0;
+  for (int trial = 0; trial < 20; ++trial) {
+    c.model().set_inertia(x33_like_inertia());
+    c.model().set_sensed_attitude(Eigen::Vector3d(small(rng), th(rng), small(rng)));
+    const auto x = thetad::rlv_state(Eigen::Vector3d(small(rng), small(rng), small(rng)),
+                                     Eigen::Vector3d(rate(rng), rate(rng), rate(rng)),
+                                     Eigen::Vector3d(small(rng), small(rng), small(rng)));
+    const double t = time(rng);
+    RlvAttitudeModel::StateMatrix P;
+    ASSERT_EQ(c.gain(x, t, P), ControlStatus::Ok);
+    RlvAttitudeModel::StateMatrix F;
+    c.model().F(x, t, F);
+    const MatrixXd At = F - c.design().A0;
+    const MatrixXd Z = MatrixXd::Zero(9, 9);
+    const auto [res, bs] = check_terms(c, t, At, Z, Z);
+    worst_res = std::max(worst_res, res);
+    worst_bs = std::max(worst_bs, bs);
+  }
+  EXPECT_LE(worst_res, 1e-10);
+  EXPECT_LE(worst_bs, 1e-9);
+}
+
+template <int N, int M>
+void expect_affine_terms_satisfy_lyapunov(unsigned seed) {
+  using Model = thetad::test::AffineSdcModel<N, M>;
+  const Model model(6, 2, seed);
+  auto design = model.design(4, seed + 1);
+  design.k = {0.5, 1.0, 0.0, 2.0};
+  design.a = {0.1, 0.2, 0.0, 0.3};
+  ThetaDController<Model> c(model, design);
+  std::mt19937 rng(seed + 2);
+  std::uniform_real_distribution<double> u(-0.1, 0.1);
+  const MatrixXd Rinv = design.R.inverse();
+  double worst_res = 0.0, worst_bs = 0.0;
+  for (int trial = 0; trial < 20; ++trial) {
+    typename Model::StateVector x(6);
+    for (int k = 0; k < 6; ++k) x(k) = u(rng);
+    const double t = 3.0 * (1.0 + u(rng));
+    typename Model::StateMatrix P(6, 6);
+    ASSERT_EQ(c.gain(x, t, P), ControlStatus::Ok);
+    typename Model::StateMatrix F(6, 6);
+    typename Model::InputMatrix B(6, 2);
+    model.F(x, t, F);
+    model.B(x, t, B);
+    const MatrixXd At = F - design.A0;
+    const MatrixXd gt = B - design.g0;
+    const MatrixXd g0 = design.g0;
+    const MatrixXd M1 = g0 * Rinv * gt.transpose() + gt * Rinv * g0.transpose();
+    const MatrixXd M2 = gt * Rinv * gt.transpose();
+    const auto [res, bs] = check_terms(c, t, At, M1, M2);
+    worst_res = std::max(worst_res, res);
+    worst_bs = std::max(worst_bs, bs);
+    // u = -R^-1 B(x)^T P x
+    typename Model::InputVector uu(2);
+    ASSERT_EQ(c.control(x, t, uu), ControlStatus::Ok);
+    const Eigen::VectorXd expect = -Rinv * B.transpose() * P * x;
+    EXPECT_LE((uu - expect).norm(), 1e-12 * expect.norm());
+  }
+  EXPECT_LE(worst_res, 1e-10);
+  EXPECT_LE(worst_bs, 1e-9);
+}
+
+TEST(ThetaD, StateDependentBCorrectionTermsSatisfyTheirLyapunovEquationsFixedSize) {
+  expect_affine_terms_satisfy_lyapunov<6, 2>(11);
+}
+
+TEST(ThetaD, StateDependentBCorrectionTermsSatisfyTheirLyapunovEquationsDynamicSize) {
+  expect_affine_terms_satisfy_lyapunov<Eigen::Dynamic, Eigen::Dynamic>(23);
+}
+
+TEST(ThetaD, DynamicAndFixedSizePathsAgree) {
+  using Fixed = thetad::test::AffineSdcModel<6, 2>;
+  using Dyn = thetad::test::AffineSdcModel<Eigen::Dynamic, Eigen::Dynamic>;
+  const Fixed mf(6, 2, 5);
+  const Dyn md(6, 2, 5);
+  const auto df = mf.design(3, 6);
+  const auto dd = md.design(3, 6);
+  ThetaDController<Fixed> cf(mf, df);
+  ThetaDController<Dyn> cd(md, dd);
+  Fixed::StateVector x;
+  x << 0.05, -0.02, 0.03, 0.01, -0.04, 0.02;
+  Fixed::StateMatrix Pf;
+  Eigen::MatrixXd Pd(6, 6);
+  ASSERT_EQ(cf.gain(x, 1.0, Pf), ControlStatus::Ok);
+  ASSERT_EQ(cd.gain(Eigen::VectorXd(x), 1.0, Pd), ControlStatus::Ok);
+  EXPECT_LE((Pf - Pd).norm(), 1e-12 * Pf.norm());
+}
+
+// Two Newton-Kleinman steps on a stabilizing CARE solution X of F^T X + X F - X G X + Q = 0
+// (Bartels-Stewart Lyapunov solves): the Schur solution of the badly scaled RLV problem has
+// ~1e-8 relative error, which would otherwise floor the series errors below.
+MatrixXd newton_refined(const MatrixXd& F, const MatrixXd& G, const MatrixXd& Q, MatrixXd X) {
+  for (int it = 0; it < 2; ++it) {
+    const MatrixXd acl = F - G * X;
+    const MatrixXd W = -(Q + X * G * X);
+    X = thetad::solve_lyapunov(acl, MatrixXd(0.5 * (W + W.transpose())));
+    X = (0.5 * (X + X.transpose())).eval();
+  }
+  return X;
+}
+
+// ||P_thetaD - P_SDRE|| / ||P_SDRE|| at a sequence of perturbation sizes delta (k_i = 0).
+template <class Model, class SetState>
+std::vector<double> series_errors(const Model& model, const thetad::ThetaDDesign<Model::kStates, Model::kInputs>& design,
+                                  const std::vector<double>& deltas, SetState set_state) {
+  ThetaDController<Model> td(model, design);
+  thetad::reference::SdreController<Model> sdre(model, design);
+  std::vector<double> err;
+  for (double d : deltas) {
+    typename Model::StateVector x = set_state(d, td.model());
+    set_state(d, sdre.model());
+    typename Model::StateMatrix Pt(model.states(), model.states()), Ps(model.states(), model.states());
+    EXPECT_EQ(td.gain(x, 0.0, Pt), ControlStatus::Ok);
+    EXPECT_EQ(sdre.gain(x, 0.0, Ps), ControlStatus::Ok);
+    typename Model::StateMatrix F(model.states(), model.states());
+    typename Model::InputMatrix B(model.states(), model.inputs());
+    sdre.model().F(x, 0.0, F);
+    MatrixXd G;
+    if constexpr (thetad::ScheduledGModel<Model>) {
+      typename Model::StateMatrix Gm(model.states(), model.states());
+      sdre.model().G(Gm);
+      G = Gm;
+    } else {
+      sdre.model().B(x, 0.0, B);
+      G = MatrixXd(B) * MatrixXd(design.R).inverse() * MatrixXd(B).transpose();
+    }
+    Ps = newton_refined(F, G, design.Q, Ps);
+    err.push_back((Pt - Ps).norm() / Ps.norm());
+  }
+  return err;
+}
+
+std::vector<double> geometric(double hi, double ratio, int count) {
+  std::vector<double> v;
+  for (int i = 0; i < count; ++i) v.push_back(hi * std::pow(ratio, i));
+  return v;
+}
+
+TEST(ThetaD, RlvSeriesErrorShrinksAsDeltaToTheKPlusOne) {
+  // delta scales both parts of A~: the attitude offset from x0 (S block) and the body
+  // rates (-I^-1 Omega I block).
+  const Eigen::Vector3d dir_att(0.3, -1.0, 0.5), dir_rate(0.4, -0.7, 0.6);
+  const thetad::RlvDesignParameters p0;
+  auto set_state = [&](double d, RlvAttitudeModel& m) {
+    m.set_inertia(x33_like_inertia());
+    m.set_sensed_attitude(p0.attitude0 + d * dir_att);
+    return thetad::rlv_state(Eigen::Vector3d(0.01, 0.02, -0.01), d * dir_rate, Eigen::Vector3d(0.02, -0.01, 0.03));
+  };
+  for (int K = 1; K <= 4; ++K) {
+    const auto p = series_params(K);
+    const auto deltas = geometric(0.01, 0.7, 8);
+    const auto err = series_errors(thetad::make_rlv_model(p), thetad::make_rlv_design(p), deltas, set_state);
+    const double slope = loglog_slope(deltas, err);
+    RecordProperty("slope_K" + std::to_string(K), std::to_string(slope));
+    std::printf("K = %d: fitted slope %.3f (expected %d)\n", K, slope, K + 1);
+    std::string all;
+    for (double e : err) all += " " + std::to_string(std::log10(e));
+    EXPECT_NEAR(slope, K + 1.0, 0.3) << "K = " << K << ", log10 errors" << all;
+  }
+}
+
+TEST(ThetaD, StateDependentBSeriesErrorShrinksAsDeltaToTheKPlusOne) {
+  using Model = thetad::test::AffineSdcModel<Eigen::Dynamic, Eigen::Dynamic>;
+  const Model model(6, 2, 42);
+  Eigen::VectorXd dir(6);
+  dir << 0.5, -0.3, 0.8, -0.2, 0.4, 0.6;
+  auto set_state = [&](double d, Model&) { return Eigen::VectorXd(d * dir); };
+  for (int K = 1; K <= 4; ++K) {
+    const auto deltas = geometric(0.08, 0.7, 8);
+    const auto err = series_errors(model, model.design(K, 43), deltas, set_state);
+    const double slope = loglog_slope(deltas, err);
+    RecordProperty("slope_K" + std::to_string(K), std::to_string(slope));
+    std::printf("K = %d: fitted slope %.3f (expected %d)\n", K, slope, K + 1);
+    std::string all;
+    for (double e : err) all += " " + std::to_string(std::log10(e));
+    EXPECT_NEAR(slope, K + 1.0, 0.3) << "K = " << K << ", log10 errors" << all;
+  }
+}
+
+}  // namespace
