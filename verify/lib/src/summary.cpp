@@ -117,6 +117,8 @@ json build_summary(const SummaryConfig& config, const std::vector<RunRecord>& re
                    {"tool_version", config.tool_version},
                    {"seed_derivation", config.seed_derivation}};
   for (const auto& s : config.scenarios) out["config"]["scenarios"].push_back(s.id);
+  out["config"]["paper_cases"] = json::object();
+  for (const auto& [role, id] : config.paper_cases) out["config"]["paper_cases"][role] = id;
 
   // Per-controller totals accumulated across scenarios.
   struct Totals {

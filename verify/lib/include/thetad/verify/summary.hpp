@@ -71,6 +71,8 @@ struct SummaryConfig {
   std::string catalog_fingerprint;  ///< e.g. "fnv1a64:0123456789abcdef"
   std::string tool_version;         ///< THETAD_VERSION
   std::string seed_derivation;      ///< text description of derive_seed
+  /// The paper's cases present: role ("nominal", "elevon_lock", "power_pack_out") -> scenario ID.
+  std::vector<std::pair<std::string, std::string>> paper_cases;
 };
 
 /// Builds summary.json (schema "thetad.campaign.summary/1"). `records` must hold

@@ -1,0 +1,435 @@
+#include "thetad/verify/campaign.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cctype>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+#include <fmt/format.h>
+#include <toml++/toml.h>
+
+#include "thetad/verify/atomic_file.hpp"
+#include "thetad/verify/progress.hpp"
+
+namespace thetad::verify {
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// ---------------------------------------------------------------------------
+// Seeds
+// ---------------------------------------------------------------------------
+
+std::uint64_t derive_seed(std::uint64_t seed, std::string_view scenario_id, int run) noexcept {
+  std::uint64_t h = splitmix64(seed);
+  for (const char c : scenario_id) h = splitmix64(h ^ static_cast<std::uint64_t>(static_cast<unsigned char>(c)));
+  return splitmix64(h ^ static_cast<std::uint64_t>(static_cast<std::uint32_t>(run)));
+}
+
+std::string_view seed_derivation_text() noexcept {
+  return "splitmix64 chain: h = sm(seed); h = sm(h ^ byte) for each byte of the scenario ID; "
+         "run seed = sm(h ^ run_index); sm(x) = splitmix64 output for state x; same seed for every controller";
+}
+
+// ---------------------------------------------------------------------------
+// Configuration
+// ---------------------------------------------------------------------------
+
+void CampaignConfig::validate() const {
+  if (runs < 1) throw InputError(fmt::format("runs: must be >= 1, got {}", runs));
+  if (jobs < 0) throw InputError(fmt::format("jobs: must be >= 0 (0 = all cores), got {}", jobs));
+  if (history_runs < 0) throw InputError(fmt::format("history_runs: must be >= 0, got {}", history_runs));
+  if (!(history_rate_hz > 0.0 && history_rate_hz <= 50.0)) {
+    throw InputError(fmt::format("history_rate_hz: must be in (0, 50], got {}", history_rate_hz));
+  }
+  if (scenarios.empty()) throw InputError("scenarios: must name at least one scenario (or \"all\")");
+  if (controllers.empty()) throw InputError("controllers: must name at least one controller");
+}
+
+namespace {
+[[noreturn]] void toml_fail(const fs::path& file, const toml::source_region& where, const std::string& msg) {
+  throw InputError(file.string(), where.begin.line, where.begin.column, msg);
+}
+
+std::vector<std::string> string_list(const fs::path& file, const toml::node& node, std::string_view key,
+                                     bool allow_all) {
+  std::vector<std::string> out;
+  if (const auto* s = node.as_string()) {
+    if (allow_all && s->get() == "all") return {"all"};
+    toml_fail(file, node.source(), fmt::format("{}: expected a list of strings{}", key, allow_all ? " or \"all\"" : ""));
+  }
+  const auto* arr = node.as_array();
+  if (arr == nullptr) toml_fail(file, node.source(), fmt::format("{}: expected a list of strings", key));
+  for (const auto& el : *arr) {
+    const auto* s = el.as_string();
+    if (s == nullptr) toml_fail(file, el.source(), fmt::format("{}: expected a string element", key));
+    out.push_back(s->get());
+  }
+  return out;
+}
+
+template <class T>
+T integer_in(const fs::path& file, const toml::node& node, std::string_view key, long long lo, long long hi) {
+  const auto* v = node.as_integer();
+  if (v == nullptr) toml_fail(file, node.source(), fmt::format("{}: expected an integer", key));
+  if (v->get() < lo || v->get() > hi) {
+    toml_fail(file, node.source(), fmt::format("{}: must be in [{}, {}], got {}", key, lo, hi, v->get()));
+  }
+  return static_cast<T>(v->get());
+}
+}  // namespace
+
+CampaignConfig load_campaign_config(const fs::path& file) {
+  toml::table root;
+  try {
+    root = toml::parse_file(file.string());
+  } catch (const toml::parse_error& e) {
+    throw InputError(file.string(), e.source().begin.line, e.source().begin.column, std::string(e.description()));
+  }
+  CampaignConfig cfg;
+  for (const auto& [key, node] : root) {
+    if (key.str() != "campaign") toml_fail(file, key.source(), fmt::format("unknown key '{}'", key.str()));
+  }
+  const toml::table* t = root["campaign"].as_table();
+  if (t == nullptr) throw InputError(file.string(), 1, 1, "missing table [campaign]");
+  for (const auto& [k, node] : *t) {
+    const std::string key(k.str());
+    if (key == "scenarios") {
+      cfg.scenarios = string_list(file, node, key, true);
+    } else if (key == "controllers") {
+      cfg.controllers = string_list(file, node, key, false);
+      for (const auto& c : cfg.controllers) {
+        try {
+          (void)parse_controller(c);
+        } catch (const InputError& e) {
+          toml_fail(file, node.source(), fmt::format("controllers: {}", e.message));
+        }
+      }
+    } else if (key == "runs") {
+      cfg.runs = integer_in<int>(file, node, key, 1, 1000000);
+    } else if (key == "seed") {
+      cfg.seed = integer_in<std::uint64_t>(file, node, key, 0, std::numeric_limits<long long>::max());
+    } else if (key == "jobs") {
+      cfg.jobs = integer_in<int>(file, node, key, 0, 4096);
+    } else if (key == "history_runs") {
+      cfg.history_runs = integer_in<int>(file, node, key, 0, 1000000);
+    } else if (key == "history_rate_hz") {
+      const auto v = node.value<double>();
+      if (!v || !(*v > 0.0 && *v <= 50.0)) toml_fail(file, node.source(), "history_rate_hz: expected a number in (0, 50]");
+      cfg.history_rate_hz = *v;
+    } else if (key == "compare_with_sdre") {
+      const auto* b = node.as_boolean();
+      if (b == nullptr) toml_fail(file, node.source(), "compare_with_sdre: expected true or false");
+      cfg.compare_with_sdre = b->get();
+    } else if (key == "catalog_dir") {
+      const auto* s = node.as_string();
+      if (s == nullptr) toml_fail(file, node.source(), "catalog_dir: expected a string");
+      const fs::path p(s->get());
+      cfg.catalog_dir = p.is_absolute() ? p : file.parent_path() / p;
+    } else if (key == "description") {
+      if (node.as_string() == nullptr) toml_fail(file, node.source(), "description: expected a string");
+    } else {
+      toml_fail(file, k.source(), fmt::format("unknown key 'campaign.{}'", key));
+    }
+  }
+  return cfg;
+}
+
+// ---------------------------------------------------------------------------
+// Plan
+// ---------------------------------------------------------------------------
+
+std::size_t CampaignPlan::total_runs() const noexcept {
+  return scenarios.size() * controllers.size() * static_cast<std::size_t>(config.runs);
+}
+
+namespace {
+std::string upper(std::string_view s) {
+  std::string out(s);
+  for (auto& c : out) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return out;
+}
+
+std::string catalog_fingerprint(const std::vector<Scenario>& catalog) {
+  // FNV-1a 64 over (file name, NUL, file bytes, NUL) of each scenario file, in id order.
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  auto eat = [&h](std::string_view bytes) {
+    for (const char c : bytes) {
+      h ^= static_cast<unsigned char>(c);
+      h *= 0x100000001b3ULL;
+    }
+    h ^= 0;
+    h *= 0x100000001b3ULL;
+  };
+  for (const auto& s : catalog) {
+    const fs::path p(s.source_file);
+    eat(p.filename().string());
+    std::ifstream in(p, std::ios::binary);
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    eat(ss.str());
+  }
+  return fmt::format("fnv1a64:{:016x}", h);
+}
+}  // namespace
+
+CampaignPlan plan_campaign(const CampaignConfig& config) {
+  config.validate();
+  CampaignPlan plan;
+  plan.config = config;
+  if (plan.config.catalog_dir.empty()) plan.config.catalog_dir = default_catalog_dir();
+  std::vector<Scenario> catalog = load_catalog(plan.config.catalog_dir);
+  if (catalog.empty()) throw InputError(fmt::format("catalog {} holds no scenarios", plan.config.catalog_dir.string()));
+  plan.catalog_fingerprint = catalog_fingerprint(catalog);
+
+  const bool all = config.scenarios.size() == 1 && config.scenarios[0] == "all";
+  if (all) {
+    plan.scenarios = catalog;
+  } else {
+    std::set<std::string> seen;
+    for (const auto& id : config.scenarios) {
+      const std::string u = upper(id);
+      if (!seen.insert(u).second) throw InputError(fmt::format("scenarios: '{}' is listed twice", id));
+      const auto it = std::find_if(catalog.begin(), catalog.end(), [&](const Scenario& s) { return upper(s.id) == u; });
+      if (it == catalog.end()) {
+        throw InputError(fmt::format("scenarios: unknown scenario ID '{}' (catalog {} has {}..{})", id,
+                                     plan.config.catalog_dir.string(), catalog.front().id, catalog.back().id));
+      }
+      plan.scenarios.push_back(*it);
+    }
+    // Catalog order, so that a campaign's layout does not depend on how the list was typed.
+    std::sort(plan.scenarios.begin(), plan.scenarios.end(),
+              [](const Scenario& a, const Scenario& b) { return a.id < b.id; });
+  }
+  std::set<ControllerKind> seen;
+  for (const auto& name : config.controllers) {
+    ControllerKind k{};
+    try {
+      k = parse_controller(name);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format("controllers: unknown controller '{}' (expected thetad, sdre, lqr or pid)", name));
+    }
+    if (!seen.insert(k).second) throw InputError(fmt::format("controllers: '{}' is listed twice", name));
+    plan.controllers.push_back(k);
+  }
+  return plan;
+}
+
+// ---------------------------------------------------------------------------
+// Error traces
+// ---------------------------------------------------------------------------
+
+namespace {
+bool has(std::string_view s, std::string_view part) { return s.find(part) != std::string_view::npos; }
+
+int find_column(const History& h, const std::function<bool(std::string_view)>& pred) {
+  for (std::size_t i = 0; i < h.columns.size(); ++i) {
+    if (pred(h.columns[i])) return static_cast<int>(i);
+  }
+  return -1;
+}
+}  // namespace
+
+std::string error_trace_csv(const History& history) {
+  static const char* const kAxes[3] = {"roll", "pitch", "yaw"};
+  const int t_col = find_column(history, [](std::string_view c) { return c == "t_s" || c == "time_s" || c == "t"; });
+  if (t_col < 0) return {};
+  int err_col[3];
+  for (int a = 0; a < 3; ++a) {
+    const std::string_view axis = kAxes[a];
+    err_col[a] = find_column(history, [&](std::string_view c) { return has(c, axis) && has(c, "err"); });
+    if (err_col[a] < 0) return {};
+  }
+  std::string out = "t_s,roll_err_deg,pitch_err_deg,yaw_err_deg\n";
+  long bin = -1;
+  double worst[3] = {0, 0, 0};
+  auto flush = [&]() {
+    if (bin >= 0) out += fmt::format("{},{:.6g},{:.6g},{:.6g}\n", bin, worst[0], worst[1], worst[2]);
+  };
+  for (const auto& row : history.rows) {
+    const long b = std::lround(std::floor(row[static_cast<std::size_t>(t_col)]));
+    if (b != bin) {
+      flush();
+      bin = b;
+      worst[0] = worst[1] = worst[2] = 0.0;
+    }
+    for (int a = 0; a < 3; ++a) {
+      const double v = std::abs(row[static_cast<std::size_t>(err_col[a])]);
+      if (!(v <= worst[a])) worst[a] = v;  // NaN propagates as "worst"
+    }
+  }
+  flush();
+  return out;
+}
+
+// ---------------------------------------------------------------------------
+// Running
+// ---------------------------------------------------------------------------
+
+fs::path run_directory(std::string_view scenario_id, std::string_view controller, int run) {
+  return fs::path("runs") / std::string(scenario_id) / std::string(controller) / fmt::format("{:04d}", run);
+}
+
+std::vector<std::pair<std::string, std::string>> paper_case_ids(const std::vector<Scenario>& scenarios) {
+  std::vector<std::pair<std::string, std::string>> out;
+  auto first = [&](const char* role, const std::function<bool(const Scenario&)>& pred) {
+    const auto it = std::find_if(scenarios.begin(), scenarios.end(), pred);
+    if (it != scenarios.end()) out.emplace_back(role, it->id);
+  };
+  const auto near = [](double a, double b) { return std::abs(a - b) < 1e-6; };
+  // The paper's runs fly a smoothed reference wind: steady winds are allowed, nothing else.
+  const auto reference_wind_only = [](const Scenario& s) {
+    return std::all_of(s.winds.begin(), s.winds.end(), [](const Wind& w) { return w.kind == Wind::Kind::Steady; });
+  };
+  first("nominal", [&](const Scenario& s) {
+    return s.family == "nominal" && s.locks.empty() && !s.power_pack_out && reference_wind_only(s) &&
+           !s.dispersions.any();
+  });
+  first("elevon_lock", [&](const Scenario& s) {
+    return !s.power_pack_out && reference_wind_only(s) && !s.dispersions.any() && s.locks.size() == 1 &&
+           s.locks[0].effector == Effector::RightInboardElevon && near(s.locks[0].angle_deg, 10.0) &&
+           near(s.locks[0].start_s, 50.0) && near(s.locks[0].duration_s, 30.0);
+  });
+  first("power_pack_out", [&](const Scenario& s) {
+    return s.power_pack_out && near(s.power_pack_out->time_s, 105.0) && s.locks.empty() && reference_wind_only(s) &&
+           !s.dispersions.any();
+  });
+  return out;
+}
+
+namespace {
+SummaryConfig summary_config(const CampaignPlan& plan) {
+  SummaryConfig sc;
+  sc.seed = plan.config.seed;
+  sc.runs = plan.config.runs;
+  for (const auto k : plan.controllers) sc.controllers.emplace_back(to_string(k));
+  for (const auto& s : plan.scenarios) sc.scenarios.push_back({s.id, s.name, s.family});
+  sc.catalog_dir = plan.config.catalog_dir.lexically_normal().string();
+  sc.catalog_fingerprint = plan.catalog_fingerprint;
+  sc.tool_version = THETAD_VERSION;
+  sc.seed_derivation = std::string(seed_derivation_text());
+  sc.paper_cases = paper_case_ids(plan.scenarios);
+  return sc;
+}
+
+json plan_to_json(const CampaignPlan& plan) {
+  json j;
+  j["schema"] = "thetad.campaign.config/1";
+  j["seed"] = plan.config.seed;
+  j["runs"] = plan.config.runs;
+  j["history_runs"] = plan.config.history_runs;
+  j["history_rate_hz"] = plan.config.history_rate_hz;
+  j["compare_with_sdre"] = plan.config.compare_with_sdre;
+  j["catalog_dir"] = plan.config.catalog_dir.lexically_normal().string();
+  j["catalog_fingerprint"] = plan.catalog_fingerprint;
+  j["tool_version"] = THETAD_VERSION;
+  j["controllers"] = json::array();
+  for (const auto k : plan.controllers) j["controllers"].push_back(std::string(to_string(k)));
+  j["scenarios"] = json::array();
+  for (const auto& s : plan.scenarios) j["scenarios"].push_back({{"id", s.id}, {"name", s.name}, {"family", s.family}});
+  return j;
+}
+
+std::vector<std::string> failed_names(const RunResult& r) {
+  std::vector<std::string> out;
+  for (const auto& c : r.criteria) {
+    if (!c.passed) out.push_back(c.name);
+  }
+  return out;
+}
+}  // namespace
+
+CampaignOutcome run_campaign(const CampaignPlan& plan, const fs::path& out_dir, const CampaignHooks& hooks) {
+  const auto t0 = std::chrono::steady_clock::now();
+  const std::size_t nc = plan.controllers.size();
+  const auto nr = static_cast<std::size_t>(plan.config.runs);
+  const std::size_t total = plan.total_runs();
+  const int jobs = plan.config.jobs > 0 ? plan.config.jobs : omp_get_num_procs();
+
+  write_file_atomic(out_dir / "campaign.json", dump_json(plan_to_json(plan)));
+
+  std::vector<RunRecord> records(total);
+  std::vector<char> done(total, 0);
+  std::vector<std::string> errors(total);
+  ProgressBar bar(total, hooks.progress_bar);
+
+  // Task i = (scenario s, controller c, run k) with i = (s * nc + c) * nr + k.
+  // Dynamic scheduling; every result lands in its own slot, so order is irrelevant.
+#pragma omp parallel for schedule(dynamic, 1) num_threads(jobs)
+  for (long i = 0; i < static_cast<long>(total); ++i) {
+    if (hooks.stop != nullptr && hooks.stop->load(std::memory_order_relaxed)) continue;
+    const auto ui = static_cast<std::size_t>(i);
+    const std::size_t s = ui / (nc * nr), c = (ui / nr) % nc;
+    const int k = static_cast<int>(ui % nr);
+    const Scenario& sc = plan.scenarios[s];
+    const std::string_view cname = to_string(plan.controllers[c]);
+    try {
+      const auto r0 = std::chrono::steady_clock::now();
+      RunOptions opt;
+      opt.controller = plan.controllers[c];
+      opt.seed = derive_seed(plan.config.seed, sc.id, k);
+      opt.record_history = true;  // every run: its 1 Hz error trace feeds the Monte Carlo envelopes
+      opt.history_rate_hz = plan.config.history_rate_hz;
+      const bool keep_history = k < plan.config.history_runs;
+      opt.compare_with_sdre = keep_history && plan.config.compare_with_sdre && opt.controller == ControllerKind::ThetaD;
+      const RunResult r = run_scenario(sc, opt);
+      const double run_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
+
+      const fs::path dir = out_dir / run_directory(sc.id, cname, k);
+      if (keep_history) {
+        write_file_atomic_via(dir / "history.csv", [&](const fs::path& tmp) { write_history_csv(r.history, tmp); });
+      }
+      const std::string trace = error_trace_csv(r.history);
+      if (!trace.empty()) write_file_atomic(dir / "trace.csv", trace);
+      // metrics.json last: its presence marks a finished run.
+      write_file_atomic(dir / "metrics.json", dump_json(to_json(r, false)));
+
+      RunRecord& rec = records[ui];
+      rec.scenario = s;
+      rec.controller = c;
+      rec.run = k;
+      rec.seed = opt.seed;
+      rec.passed = r.passed;
+      rec.metrics = to_json(r.metrics, true);
+      rec.failed_criteria = failed_names(r);
+      rec.simulated_seconds = r.metrics.cutoff_time_s;
+      rec.wall_seconds = run_wall;
+      done[ui] = 1;
+      bar.tick(!r.passed);
+    } catch (const std::exception& e) {
+      errors[ui] = fmt::format("{} {} run {}: {}", sc.id, cname, k, e.what());
+      done[ui] = 0;
+      bar.tick(true);
+    }
+  }
+  bar.finish();
+
+  for (const auto& e : errors) {
+    if (!e.empty()) throw std::runtime_error(e);
+  }
+
+  CampaignOutcome out;
+  out.total = total;
+  out.finished = static_cast<std::size_t>(std::count(done.begin(), done.end(), 1));
+  out.passed = static_cast<std::size_t>(std::count_if(records.begin(), records.end(), [&](const RunRecord& r) {
+    return done[static_cast<std::size_t>(&r - records.data())] && r.passed;
+  }));
+  out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (out.finished != total) return out;
+
+  const SummaryConfig sc = summary_config(plan);
+  out.summary = build_summary(sc, records);
+  out.timing = build_timing(sc, records, out.wall_seconds, jobs);
+  write_file_atomic(out_dir / "timing.json", out.timing.dump(2) + "\n");
+  write_file_atomic(out_dir / "summary.json", out.summary.dump(2) + "\n");
+  out.complete = true;
+  return out;
+}
+
+}  // namespace thetad::verify

@@ -1,0 +1,71 @@
+// Campaign configuration files (load_campaign_config) and validation.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include <unistd.h>
+
+#include "thetad/verify/campaign.hpp"
+
+namespace fs = std::filesystem;
+namespace tv = thetad::verify;
+
+namespace {
+fs::path write_tmp(const std::string& name, const std::string& text) {
+  const fs::path p = fs::temp_directory_path() / (name + "_" + std::to_string(::getpid()) + ".toml");
+  std::ofstream(p) << text;
+  return p;
+}
+}  // namespace
+
+TEST(CampaignConfig, DefaultCampaignFliesAllScenariosWithFourControllers) {
+  const auto c = tv::load_campaign_config(fs::path(THETAD_SOURCE_DIR) / "data/campaigns/default.toml");
+  EXPECT_EQ(c.scenarios, std::vector<std::string>{"all"});
+  EXPECT_EQ(c.controllers, (std::vector<std::string>{"thetad", "sdre", "lqr", "pid"}));
+  EXPECT_GE(c.runs, 1);
+  EXPECT_NO_THROW(c.validate());
+}
+
+TEST(CampaignConfig, UnknownKeyNamesFileLineAndColumn) {
+  const fs::path p = write_tmp("bad_key", "[campaign]\nruns = 2\n  bogus = 1\n");
+  try {
+    (void)tv::load_campaign_config(p);
+    FAIL() << "expected InputError";
+  } catch (const tv::InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(p.string() + ":3:3:"), std::string::npos) << what;
+    EXPECT_NE(what.find("bogus"), std::string::npos) << what;
+  }
+  fs::remove(p);
+}
+
+TEST(CampaignConfig, WrongTypesAndRangesAreRejectedWithTheKey) {
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"[campaign]\nruns = 0\n", "runs"},
+      {"[campaign]\nruns = \"4\"\n", "runs"},
+      {"[campaign]\ncontrollers = [\"thetad\", \"mpc\"]\n", "controllers"},
+      {"[campaign]\nscenarios = \"some\"\n", "scenarios"},
+      {"[campaign]\nhistory_rate_hz = 500.0\n", "history_rate_hz"},
+      {"[other]\nruns = 1\n", "other"},
+      {"[campaign\n", ":1:"},
+  };
+  for (const auto& [text, key] : cases) {
+    const fs::path p = write_tmp("bad_value", text);
+    try {
+      (void)tv::load_campaign_config(p);
+      ADD_FAILURE() << "expected InputError for: " << text;
+    } catch (const tv::InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(key), std::string::npos) << e.what();
+    }
+    fs::remove(p);
+  }
+}
+
+TEST(CampaignConfig, ValidateRejectsZeroRunsAndEmptyLists) {
+  tv::CampaignConfig c;
+  c.runs = 0;
+  EXPECT_THROW(c.validate(), tv::InputError);
+  c.runs = 1;
+  c.controllers.clear();
+  EXPECT_THROW(c.validate(), tv::InputError);
+}

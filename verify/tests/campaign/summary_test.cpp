@@ -1,0 +1,146 @@
+// summary.json aggregation (summary.hpp): statistics, worst run, score, order
+// independence, timing separation.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include "thetad/verify/summary.hpp"
+
+namespace tv = thetad::verify;
+using nlohmann::json;
+
+namespace {
+tv::SummaryConfig two_by_two(int runs) {
+  tv::SummaryConfig c;
+  c.seed = 5;
+  c.runs = runs;
+  c.controllers = {"thetad", "pid"};
+  c.scenarios = {{"S01", "nominal", "nominal"}, {"S02", "ppo", "engine"}};
+  c.tool_version = "test";
+  return c;
+}
+
+tv::RunRecord rec(std::size_t s, std::size_t c, int k, double err, bool passed, double ns = 1000.0) {
+  tv::RunRecord r;
+  r.scenario = s;
+  r.controller = c;
+  r.run = k;
+  r.seed = 100 * s + 10 * c + static_cast<std::uint64_t>(k);
+  r.passed = passed;
+  r.metrics = {{"max_euler_error_deg", err},
+               {"max_body_rate_deg_s", 0.5 * err},
+               {"cutoff_time_s", 200.0 + k},
+               {"torque_peak_Nm", {1.0, 2.0, 3.0 + k}},
+               {"diverged", false},
+               {"controller_ns_mean", ns}};
+  if (!passed) r.failed_criteria = {"max_euler_error_deg"};
+  r.simulated_seconds = 200.0;
+  r.wall_seconds = 0.5;
+  return r;
+}
+
+std::vector<tv::RunRecord> grid(int runs) {
+  std::vector<tv::RunRecord> v;
+  for (std::size_t s = 0; s < 2; ++s) {
+    for (std::size_t c = 0; c < 2; ++c) {
+      for (int k = 0; k < runs; ++k) {
+        // theta-D (c = 0) errors 1.0 + 0.1 k; PID (c = 1) errors 2.0 + 0.1 k; PID fails run 1 of S02.
+        const double err = (c == 0 ? 1.0 : 2.0) + 0.1 * k;
+        v.push_back(rec(s, c, k, err, !(s == 1 && c == 1 && k == 1)));
+      }
+    }
+  }
+  return v;
+}
+}  // namespace
+
+TEST(Summary, MedianOfEvenCountIsMeanOfMiddlePair) {
+  EXPECT_DOUBLE_EQ(tv::median({4.0, 1.0, 3.0, 2.0}), 2.5);
+  EXPECT_DOUBLE_EQ(tv::median({5.0, 1.0, 3.0}), 3.0);
+  EXPECT_TRUE(std::isnan(tv::median({})));
+}
+
+TEST(Summary, FlattenNamesArrayAxesAndNestedKeys) {
+  const auto f = tv::flatten_metrics(json{{"a", {{"max", {1.0, 2.0, 3.0}}}}, {"b", true}, {"s", "text"}});
+  ASSERT_EQ(f.size(), 4u);
+  EXPECT_EQ(f[0].first, "a.max.roll");
+  EXPECT_EQ(f[2].first, "a.max.yaw");
+  EXPECT_EQ(f[3].first, "b");
+  EXPECT_EQ(f[3].second, 1.0);
+}
+
+TEST(Summary, StatisticsPassRateAndWorstRunSeed) {
+  const int runs = 4;
+  const auto s = tv::build_summary(two_by_two(runs), grid(runs));
+  const json& td = s["scenarios"][0]["controllers"]["thetad"];
+  EXPECT_EQ(td["passed"], 4);
+  EXPECT_DOUBLE_EQ(td["pass_rate"].get<double>(), 1.0);
+  // errors 1.0, 1.1, 1.2, 1.3: median 1.15, worst 1.3 in run 3.
+  EXPECT_NEAR(td["metrics"]["max_euler_error_deg"]["median"].get<double>(), 1.15, 1e-12);
+  EXPECT_NEAR(td["metrics"]["max_euler_error_deg"]["worst"].get<double>(), 1.3, 1e-12);
+  EXPECT_EQ(td["worst_run"]["run"], 3);
+  EXPECT_EQ(td["worst_run"]["seed"], 3u);
+  // A failed run is the worst run even with a smaller error.
+  const json& pid2 = s["scenarios"][1]["controllers"]["pid"];
+  EXPECT_EQ(pid2["passed"], 3);
+  EXPECT_DOUBLE_EQ(pid2["pass_rate"].get<double>(), 0.75);
+  EXPECT_EQ(pid2["worst_run"]["run"], 1);
+  EXPECT_EQ(pid2["failed_criteria"]["max_euler_error_deg"], 1);
+}
+
+TEST(Summary, ScoreNamesControllerWithSmallestWorstCaseAndTotalsAddUp) {
+  const auto s = tv::build_summary(two_by_two(3), grid(3));
+  EXPECT_EQ(s["scenarios"][0]["best"]["max_euler_error_deg"], json::array({"thetad"}));
+  // Equal torque peaks: both controllers share the win.
+  EXPECT_EQ(s["scenarios"][0]["best"]["torque_peak_Nm.roll"], json::array({"thetad", "pid"}));
+  EXPECT_EQ(s["scenarios"][1]["best"]["pass_rate"], json::array({"thetad"}));
+  // Neutral metrics are summarized but not scored.
+  EXPECT_FALSE(s["scenarios"][0]["best"].contains("cutoff_time_s"));
+  EXPECT_FALSE(s["scenarios"][0]["controllers"]["thetad"]["metrics"]["cutoff_time_s"].contains("worst"));
+  EXPECT_EQ(s["controllers"]["pid"]["runs"], 6);
+  EXPECT_EQ(s["controllers"]["pid"]["passed"], 5);
+  EXPECT_EQ(s["controllers"]["pid"]["scenarios_all_passed"], 1);
+  EXPECT_EQ(s["controllers"]["pid"]["worst"]["max_euler_error_deg"]["scenario"], "S01");
+}
+
+TEST(Summary, IsIndependentOfRecordOrderAndExcludesTiming) {
+  auto records = grid(5);
+  const std::string a = tv::build_summary(two_by_two(5), records).dump(2);
+  std::mt19937 rng(42);
+  std::shuffle(records.begin(), records.end(), rng);
+  // Different wall-clock timings must not change the summary either.
+  for (auto& r : records) {
+    r.metrics["controller_ns_mean"] = static_cast<double>(rng());
+    r.wall_seconds = static_cast<double>(rng());
+  }
+  const std::string b = tv::build_summary(two_by_two(5), records).dump(2);
+  EXPECT_EQ(a, b);
+  EXPECT_EQ(a.find("controller_ns"), std::string::npos);
+}
+
+TEST(Summary, RejectsMissingOrDuplicateRuns) {
+  auto records = grid(2);
+  records.pop_back();
+  EXPECT_THROW((void)tv::build_summary(two_by_two(2), records), std::invalid_argument);
+  records.push_back(records.front());
+  EXPECT_THROW((void)tv::build_summary(two_by_two(2), records), std::invalid_argument);
+}
+
+TEST(Summary, NonFiniteMetricIsWorstAndWrittenAsNull) {
+  auto records = grid(2);
+  records[0].metrics["max_euler_error_deg"] = std::nan("");  // nlohmann stores NaN as a number
+  const auto s = tv::build_summary(two_by_two(2), records);
+  const json& m = s["scenarios"][0]["controllers"]["thetad"]["metrics"]["max_euler_error_deg"];
+  EXPECT_TRUE(m["worst"].is_null());
+  EXPECT_TRUE(m["non_finite"].get<bool>());
+}
+
+TEST(Timing, SimulatedSecondsPerWallSecondPerController) {
+  const auto t = tv::build_timing(two_by_two(2), grid(2), 3.0, 2);
+  // 4 runs of 200 s simulated in 0.5 s each -> 400 simulated s per wall s.
+  EXPECT_DOUBLE_EQ(t["controllers"]["thetad"]["simulated_seconds_per_wall_second"].get<double>(), 400.0);
+  EXPECT_DOUBLE_EQ(t["controllers"]["thetad"]["metrics"]["controller_ns_mean"]["median"].get<double>(), 1000.0);
+  EXPECT_EQ(t["jobs"], 2);
+}
