@@ -74,6 +74,27 @@ int eigenvalue_rconds(int n, const double* t, int ldt, double* vl, double* vr, d
   return info;
 }
 
+int lu_rcond(int n, double* a, int lda, int* ipiv, double anorm, double* rcond, double* work,
+             int* iwork) noexcept {
+  int info = 0;
+  dgetrf_(&n, &n, a, &lda, ipiv, &info);
+  if (info != 0) {
+    *rcond = 0.0;
+    return info;
+  }
+  const char one = '1';
+  int cinfo = 0;
+  dgecon_(&one, &n, a, &lda, &anorm, rcond, work, iwork, &cinfo, 1);
+  return cinfo;
+}
+
+int lu_solve(char trans, int n, int nrhs, const double* lu, int lda, const int* ipiv, double* b,
+             int ldb) noexcept {
+  int info = 0;
+  dgetrs_(&trans, &n, &nrhs, lu, &lda, ipiv, b, &ldb, &info, 1);
+  return info;
+}
+
 int dtrsyl(char trana, char tranb, int isgn, int m, int n, const double* a, int lda,
            const double* b, int ldb, double* c, int ldc, double* scale) noexcept {
   int info = 0;

@@ -35,6 +35,14 @@ void dtrsna_(const char* job, const char* howmny, const int* select, const int* 
              double* work, const int* ldwork, int* iwork, int* info, std::size_t job_len,
              std::size_t howmny_len);
 
+// LU factorization, condition estimate, solve.
+void dgetrf_(const int* m, const int* n, double* a, const int* lda, int* ipiv, int* info);
+void dgecon_(const char* norm, const int* n, const double* a, const int* lda,
+             const double* anorm, double* rcond, double* work, int* iwork, int* info,
+             std::size_t norm_len);
+void dgetrs_(const char* trans, const int* n, const int* nrhs, const double* a, const int* lda,
+             const int* ipiv, double* b, const int* ldb, int* info, std::size_t trans_len);
+
 // Quasi-triangular Sylvester equation op(A) X + isgn X op(B) = scale C.
 void dtrsyl_(const char* trana, const char* tranb, const int* isgn, const int* m, const int* n,
              const double* a, const int* lda, const double* b, const int* ldb, double* c,

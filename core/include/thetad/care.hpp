@@ -24,7 +24,6 @@
 #pragma once
 
 #include <Eigen/Core>
-#include <Eigen/LU>
 #include <Eigen/Cholesky>
 
 #include <algorithm>
@@ -91,7 +90,7 @@ struct CareResult {
   /// ||A^T X + X A - X G X + Q||_F / (||A^T X||_F + ||X A||_F + ||X G X||_F + ||Q||_F),
   /// computed with the unscaled data; NaN unless ok().
   double relative_residual = std::numeric_limits<double>::quiet_NaN();
-  /// 1-norm reciprocal condition estimate of U11 (Eigen PartialPivLU::rcond, Higham-Hager estimator);
+  /// 1-norm reciprocal condition estimate of U11 (LAPACK dgetrf + dgecon, as SB02MD);
   /// NaN if the solve stopped before U11 was formed.
   double rcond_u11 = std::numeric_limits<double>::quiet_NaN();
   /// min_i |Re lambda_i(H)| / ||H||_F over all 2n Hamiltonian eigenvalues (information);
@@ -157,7 +156,8 @@ class CareSolver {
   Eigen::Matrix<int, N2, 1> bwork_;          // dgees LOGICAL work array
   Matrix Gs_, Qs_;                           // (scaled) G and Q
   Matrix U11_, XT_, T1_, T2_, T3_;           // U11, X^T, residual terms
-  Eigen::PartialPivLU<Matrix> lu_;
+  Eigen::Matrix<int, N, 1> ipiv_, iwork_;   // dgetrf pivots, dgecon integer work
+  Eigen::VectorXd lu_work_;                  // dgecon work array (4n)
   Eigen::VectorXd eig_work_;                 // dgeev work array (closed-loop eigenvalues)
   Matrix2 VL_, VR_;                          // eigenvectors of the Schur form (dtrevc)
   Vector2 s_;                                // eigenvalue reciprocal condition numbers
@@ -211,9 +211,7 @@ template <typename DA, typename DG, typename DQ>
 
 template <int N>
 CareSolver<N>::CareSolver(Eigen::Index n, CareOptions opts)
-    : n_(n),
-      opts_(opts),
-      lu_(N == Eigen::Dynamic ? std::max<Eigen::Index>(n, 1) : N) {
+    : n_(n), opts_(opts) {
   opts_.validate();
   if (n < 1) throw std::invalid_argument("CareSolver: n must be >= 1, got " + std::to_string(n));
   if (N != Eigen::Dynamic && n != N)
@@ -227,6 +225,9 @@ CareSolver<N>::CareSolver(Eigen::Index n, CareOptions opts)
   bwork_.setZero(n2);
   work_.setZero(detail::dgees_stable_first_lwork(static_cast<int>(n2)));
   eig_work_.setZero(detail::dgeev_eigenvalues_lwork(static_cast<int>(n)));
+  ipiv_.setZero(n);
+  iwork_.setZero(n);
+  lu_work_.setZero(4 * n);
   VL_.setZero(n2, n2);
   VR_.setZero(n2, n2);
   s_.setZero(n2);
@@ -240,9 +241,8 @@ CareSolver<N>::CareSolver(Eigen::Index n, CareOptions opts)
   T3_.setZero(n, n);
   result_.X.setZero(n, n);
   result_.closed_loop_eigenvalues.setZero(n);
-  // Warm-up solve on a trivially stabilizable problem (A = -I, G = I, Q = I) so that
-  // every internal buffer of the Eigen decompositions has its final size before the
-  // first real call (keeps the dynamic-size path allocation-free after construction too).
+  // Warm-up solve on a trivially stabilizable problem (A = -I, G = I, Q = I): any lazy
+  // initialization inside LAPACK/BLAS happens here, not in the first control cycle.
   Matrix I = Matrix::Identity(n, n);
   Matrix minusI = -I;
   (void)solve_g(minusI, I, I);
@@ -309,13 +309,19 @@ const CareResult<N>& CareSolver<N>::solve_g(const Matrix& A, const Matrix& G,
   if (!(result_.hamiltonian_axis_margin > opts_.imag_axis_tol) || sdim != n)
     return fail(CareStatus::NoStabilizingSolution);
 
-  // X U11 = U21  <=>  U11^T X^T = U21^T  (LU of U11; transposed solve).
+  // X U11 = U21  <=>  U11^T X^T = U21^T: LU of U11 (dgetrf), rcond (dgecon), then the
+  // transposed solve (dgetrs 'T').
+  const int ni = static_cast<int>(n);
   U11_ = U_.topLeftCorner(n, n);
-  lu_.compute(U11_);
-  result_.rcond_u11 = lu_.rcond();
-  if (!(result_.rcond_u11 >= opts_.rcond_min)) return fail(CareStatus::SingularU11);
-  T1_ = U_.bottomLeftCorner(n, n).transpose();  // U21^T
-  XT_.noalias() = lu_.transpose().solve(T1_);
+  const double u11_norm1 = U11_.cwiseAbs().colwise().sum().maxCoeff();
+  double rcond = 0.0;
+  const int lu_info = detail::lu_rcond(ni, U11_.data(), ni, ipiv_.data(), u11_norm1, &rcond,
+                                       lu_work_.data(), iwork_.data());
+  result_.rcond_u11 = rcond;
+  if (lu_info != 0 || !(rcond >= opts_.rcond_min)) return fail(CareStatus::SingularU11);
+  XT_ = U_.bottomLeftCorner(n, n).transpose();  // U21^T
+  if (detail::lu_solve('T', ni, ni, U11_.data(), ni, ipiv_.data(), XT_.data(), ni) != 0)
+    return fail(CareStatus::SingularU11);
   Matrix& X = result_.X;
   X = (XT_ + XT_.transpose()) * (0.5 * s);  // symmetrize and undo the scaling
   if (!X.allFinite()) return fail(CareStatus::SingularU11);
@@ -330,7 +336,6 @@ const CareResult<N>& CareSolver<N>::solve_g(const Matrix& A, const Matrix& G,
 
   // Closed loop A - G X (dgeev destroys its input: U11_ is scratch here).
   U11_ = A - T2_;
-  const int ni = static_cast<int>(n);
   if (detail::dgeev_eigenvalues(ni, U11_.data(), ni, wr_.data(), wi_.data(), eig_work_.data(),
                                 static_cast<int>(eig_work_.size())) != 0)
     return fail(CareStatus::SchurFailed);

@@ -39,6 +39,18 @@ namespace thetad::detail {
 [[nodiscard]] int eigenvalue_rconds(int n, const double* t, int ldt, double* vl, double* vr,
                                     double* s, double* work) noexcept;
 
+/// LU factorization with partial pivoting of the n-by-n matrix `a` (LAPACK dgetrf_), then
+/// the 1-norm reciprocal condition estimate (dgecon_) from anorm = ||a||_1 (of the matrix
+/// before factorization). ipiv: n ints; work: 4n doubles; iwork: n ints. Returns INFO of
+/// dgetrf (> 0: exactly singular, *rcond = 0).
+[[nodiscard]] int lu_rcond(int n, double* a, int lda, int* ipiv, double anorm, double* rcond,
+                           double* work, int* iwork) noexcept;
+
+/// Solves op(A) X = B with the factors of lu_rcond (LAPACK dgetrs_, trans 'N' or 'T');
+/// B (n-by-nrhs) is overwritten with X. Returns INFO.
+[[nodiscard]] int lu_solve(char trans, int n, int nrhs, const double* lu, int lda,
+                           const int* ipiv, double* b, int ldb) noexcept;
+
 /// Real Sylvester equation with quasi-triangular coefficients (LAPACK dtrsyl_):
 /// op(A)*X + isgn*X*op(B) = scale*C, A m-by-m, B n-by-n in real Schur form,
 /// op = 'N' or 'T'. C is overwritten with X; returns INFO (1 = A and -isgn*B have
