@@ -1,0 +1,256 @@
+// Matrix-sign-function solver of the continuous algebraic Riccati equation (CARE),
+//     Aᵀ X + X A − X G X + Q = 0,   G = B R⁻¹ Bᵀ ⪰ 0,  Q ⪰ 0,
+// one of the "fastest honest SDRE variants" of DESIGN §4 (the reference is the Schur
+// method of thetad/care.hpp).
+//
+// Algorithm (Roberts 1971/1980; Byers 1987; Gardiner & Laub 1986):
+//   1. Z₀ = H = [A  −G; −Q  −Aᵀ], the 2n×2n Hamiltonian.
+//   2. Scaled Newton iteration for the matrix sign function,
+//        Z_{k+1} = ½ (Z_k / c_k + c_k Z_k⁻¹),   c_k = |det Z_k|^{1/(2n)}
+//      (determinant scaling, Byers 1987), switched to c = 1 once the relative change
+//      falls below `scaling_off_threshold` (quadratic phase), stopped when
+//      ‖Z_{k+1} − Z_k‖₁ ≤ tolerance · ‖Z_{k+1}‖₁, then `extra_iterations` more steps.
+//   3. S = sign(H) = [S11 S12; S21 S22]. The stable invariant subspace span[I; X] is the
+//      kernel of S + I, so X solves the overdetermined, consistent system
+//        [S12; S22 + I] X = −[S11 + I; S21]   (Gardiner–Laub),
+//      solved in least squares by Householder QR, then symmetrized.
+//
+// Cost: ≈ (8/3 + 2)(2n)³ ≈ 37 n³ flops per Newton step with LU inversion (Byers' symmetric
+// J·Z formulation would halve this, but needs a Bunch–Kaufman factorization that Eigen does
+// not provide); typically 6–12 steps; plus ≈ 10 n³ for the QR. Compare ≈ 25·(2n)³ for the
+// Schur method's Hessenberg-QR.
+//
+// Preconditions: finite A, G, Q of size N×N; G, Q symmetric positive semidefinite; (A, G)
+// stabilizable and (Q, A) detectable, so that H has no imaginary-axis eigenvalues. The solve
+// itself never throws and never allocates (fixed N): violations show as a status.
+#pragma once
+
+#include <Eigen/Dense>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace thetad::reference {
+
+/// Outcome of one sign-function CARE solve.
+enum class SignCareStatus {
+  Ok,                     ///< converged; X is the stabilizing solution (residual reported)
+  NonFiniteInput,         ///< A, G or Q had a NaN/Inf entry; X is left zero
+  SingularIterate,        ///< some Z_k was numerically singular: H has eigenvalues at/near 0
+  NotConverged,           ///< iteration bound reached: H has eigenvalues near the imaginary axis
+  NoStabilizingSolution,  ///< [S12; S22+I] rank-deficient: the stable subspace is not a graph
+  DimensionMismatch,      ///< A, G or Q not n×n for the solver's n (dynamic size)
+};
+
+[[nodiscard]] inline const char* to_string(SignCareStatus s) noexcept {
+  switch (s) {
+    case SignCareStatus::Ok: return "Ok";
+    case SignCareStatus::NonFiniteInput: return "NonFiniteInput";
+    case SignCareStatus::SingularIterate: return "SingularIterate";
+    case SignCareStatus::NotConverged: return "NotConverged";
+    case SignCareStatus::NoStabilizingSolution: return "NoStabilizingSolution";
+    case SignCareStatus::DimensionMismatch: return "DimensionMismatch";
+  }
+  return "?";
+}
+
+/// Settings of the sign-function iteration.
+struct SignCareOptions {
+  int max_iterations = 60;
+  /// Stop when ‖Z_{k+1} − Z_k‖₁ ≤ tolerance·‖Z_{k+1}‖₁. Newton converges quadratically, so
+  /// after this test holds at 1e-12 one extra step reaches the rounding floor.
+  double tolerance = 1e-12;
+  int extra_iterations = 1;
+  /// Stop determinant scaling (c = 1) once the relative change is below this.
+  double scaling_off_threshold = 1e-2;
+  /// rank test of [S12; S22+I]: min|R_ii| ≤ rank_tolerance·max|R_ii| ⇒ NoStabilizingSolution.
+  double rank_tolerance = 1e-12;
+
+  /// @throws std::invalid_argument naming the field when a setting is out of range.
+  void validate() const {
+    if (max_iterations < 1) throw std::invalid_argument("SignCareOptions.max_iterations must be >= 1");
+    if (!(tolerance > 0.0 && tolerance < 1.0))
+      throw std::invalid_argument("SignCareOptions.tolerance must be in (0, 1)");
+    if (extra_iterations < 0) throw std::invalid_argument("SignCareOptions.extra_iterations must be >= 0");
+    if (!(scaling_off_threshold >= 0.0))
+      throw std::invalid_argument("SignCareOptions.scaling_off_threshold must be >= 0");
+    if (!(rank_tolerance > 0.0 && rank_tolerance < 1.0))
+      throw std::invalid_argument("SignCareOptions.rank_tolerance must be in (0, 1)");
+  }
+};
+
+template <int N>
+struct [[nodiscard]] SignCareResult {
+  Eigen::Matrix<double, N, N> X;
+  SignCareStatus status = SignCareStatus::NonFiniteInput;
+  int iterations = 0;
+  /// ‖AᵀX + XA − XGX + Q‖_F / (‖AᵀX‖_F + ‖XA‖_F + ‖XGX‖_F + ‖Q‖_F); NaN unless solved.
+  double relative_residual = std::numeric_limits<double>::quiet_NaN();
+  [[nodiscard]] bool ok() const noexcept { return status == SignCareStatus::Ok; }
+};
+
+namespace detail {
+constexpr int twice_size(int n) { return n == Eigen::Dynamic ? Eigen::Dynamic : 2 * n; }
+}  // namespace detail
+
+/// Reusable sign-function CARE solver, fixed size N or Eigen::Dynamic: all workspace is
+/// member storage sized in the constructor, so `solve_g` performs no heap allocation
+/// (tested for fixed N and, for n < 48, for the dynamic size too: Eigen's blocked
+/// Householder path above that allocates).
+template <int N = Eigen::Dynamic>
+class SignCareSolver {
+  static constexpr int N2 = detail::twice_size(N);
+
+ public:
+  using Matrix = Eigen::Matrix<double, N, N>;
+  using Hamiltonian = Eigen::Matrix<double, N2, N2>;
+  using Options = SignCareOptions;
+  using Result = SignCareResult<N>;
+
+  /// Fixed-size solver with the given options.
+  /// @throws std::invalid_argument if `options` fails validate().
+  explicit SignCareSolver(const SignCareOptions& options = {}) : SignCareSolver(N, options) {
+    static_assert(N != Eigen::Dynamic, "a dynamic-size SignCareSolver needs its size n");
+  }
+  /// n: state dimension (must equal N when N is fixed; >= 1).
+  /// @throws std::invalid_argument if `options` fails validate() or n is bad.
+  explicit SignCareSolver(Eigen::Index n, const SignCareOptions& options = {})
+      : options_(options), n_(n), lu_(2 * std::max<Eigen::Index>(n, 1)), qr_(2 * std::max<Eigen::Index>(n, 1), std::max<Eigen::Index>(n, 1)) {
+    options_.validate();
+    if (n < 1 || (N != Eigen::Dynamic && n != N))
+      throw std::invalid_argument("SignCareSolver: n must be >= 1 and equal the fixed size N, got " +
+                                  std::to_string(n));
+    const Eigen::Index n2 = 2 * n;
+    Z_.setZero(n2, n2);
+    Zinv_.setZero(n2, n2);
+    Znext_.setZero(n2, n2);
+    M_.setZero(n2, n);
+    rhs_.setZero(n2, n);
+    qr_ws_.setZero(n);
+    Xtmp_.setZero(n, n);
+    AtX_.setZero(n, n);
+    XGX_.setZero(n, n);
+    result_.X.setZero(n, n);
+  }
+  [[nodiscard]] Eigen::Index size() const noexcept { return n_; }
+
+  [[nodiscard]] const SignCareOptions& options() const noexcept { return options_; }
+
+  /// Solve AᵀX + XA − XGX + Q = 0 (G-form). Returns a reference to member storage,
+  /// valid until the next call. noexcept, allocation-free.
+  const SignCareResult<N>& solve_g(const Matrix& A, const Matrix& G, const Matrix& Q) noexcept {
+    SignCareResult<N>& r = result_;
+    const Eigen::Index n = n_;
+    r.X.setZero();
+    if (A.rows() != n || A.cols() != n || G.rows() != n || G.cols() != n || Q.rows() != n || Q.cols() != n) {
+      r.status = SignCareStatus::NonFiniteInput;
+      return r;
+    }
+    r.iterations = 0;
+    r.relative_residual = std::numeric_limits<double>::quiet_NaN();
+    if (!A.allFinite() || !G.allFinite() || !Q.allFinite()) {
+      r.status = SignCareStatus::NonFiniteInput;
+      return r;
+    }
+    Z_.topLeftCorner(n, n) = A;
+    Z_.topRightCorner(n, n) = -G;
+    Z_.bottomLeftCorner(n, n) = -Q;
+    Z_.bottomRightCorner(n, n) = -A.transpose();
+
+    const double n2 = 2.0 * static_cast<double>(n);
+    const double tiny = 64.0 * std::numeric_limits<double>::epsilon();
+    bool scaling = true;
+    int extra_left = -1;  // -1: not yet converged
+    for (int k = 0; k < options_.max_iterations; ++k) {
+      lu_.compute(Z_);
+      // Singularity test on U's diagonal relative to its largest entry; log|det| for scaling.
+      const auto u_diag = lu_.matrixLU().diagonal();
+      const double umax = u_diag.cwiseAbs().maxCoeff();
+      const double umin = u_diag.cwiseAbs().minCoeff();
+      if (!(umax > 0.0) || !(umin > tiny * umax) || !std::isfinite(umax)) {
+        r.status = SignCareStatus::SingularIterate;
+        r.iterations = k;
+        return r;
+      }
+      Zinv_.noalias() = lu_.inverse();
+      double c = 1.0;
+      if (scaling) {
+        const double log_det = u_diag.cwiseAbs().array().log().sum();
+        c = std::exp(log_det / n2);
+      }
+      Znext_ = (0.5 / c) * Z_ + (0.5 * c) * Zinv_;
+      const double change = (Znext_ - Z_).cwiseAbs().colwise().sum().maxCoeff();
+      const double size = Znext_.cwiseAbs().colwise().sum().maxCoeff();
+      Z_ = Znext_;
+      r.iterations = k + 1;
+      if (!std::isfinite(size)) {
+        r.status = SignCareStatus::SingularIterate;
+        return r;
+      }
+      if (change <= options_.scaling_off_threshold * size) scaling = false;
+      if (extra_left < 0 && change <= options_.tolerance * size) extra_left = options_.extra_iterations;
+      if (extra_left == 0) break;
+      if (extra_left > 0) --extra_left;
+    }
+    if (extra_left < 0) {
+      r.status = SignCareStatus::NotConverged;
+      return r;
+    }
+
+    // Eq. of Gardiner–Laub: [S12; S22 + I] X = −[S11 + I; S21].
+    M_.topRows(n) = Z_.topRightCorner(n, n);
+    M_.bottomRows(n) = Z_.bottomRightCorner(n, n);
+    M_.bottomRows(n).diagonal().array() += 1.0;
+    rhs_.topRows(n) = -Z_.topLeftCorner(n, n);
+    rhs_.topRows(n).diagonal().array() -= 1.0;
+    rhs_.bottomRows(n) = -Z_.bottomLeftCorner(n, n);
+    qr_.compute(M_);
+    const auto r_diag = qr_.matrixQR().diagonal().cwiseAbs();
+    if (!(r_diag.minCoeff() > options_.rank_tolerance * r_diag.maxCoeff())) {
+      r.status = SignCareStatus::NoStabilizingSolution;
+      return r;
+    }
+    // Least squares: X = R⁻¹ (Qᵀ rhs)_{1:n}.
+    qr_.householderQ().adjoint().applyThisOnTheLeft(rhs_, qr_ws_);
+    Xtmp_ = rhs_.topRows(n);
+    qr_.matrixQR().topLeftCorner(n, n).template triangularView<Eigen::Upper>().solveInPlace(Xtmp_);
+    r.X = Xtmp_;
+    r.X += Xtmp_.transpose();
+    r.X *= 0.5;
+    if (!r.X.allFinite()) {
+      r.X.setZero();
+      r.status = SignCareStatus::NoStabilizingSolution;
+      return r;
+    }
+    r.relative_residual = residual(A, G, Q, r.X);
+    r.status = SignCareStatus::Ok;
+    return r;
+  }
+
+  /// Relative CARE residual (definition in SignCareResult). Allocation-free.
+  double residual(const Matrix& A, const Matrix& G, const Matrix& Q, const Matrix& X) noexcept {
+    AtX_.noalias() = A.transpose() * X;
+    Xtmp_.noalias() = G * X;
+    XGX_.noalias() = X * Xtmp_;
+    const double scale = 2.0 * AtX_.norm() + XGX_.norm() + Q.norm();
+    Xtmp_ = AtX_ + AtX_.transpose() - XGX_ + Q;
+    return scale > 0.0 ? Xtmp_.norm() / scale : Xtmp_.norm();
+  }
+
+ private:
+  using Tall = Eigen::Matrix<double, N2, N>;
+  SignCareOptions options_;
+  Eigen::Index n_;
+  SignCareResult<N> result_;
+  Hamiltonian Z_, Zinv_, Znext_;
+  Eigen::PartialPivLU<Hamiltonian> lu_;
+  Tall M_, rhs_;
+  Eigen::HouseholderQR<Tall> qr_;
+  Eigen::Matrix<double, 1, N> qr_ws_;
+  Matrix Xtmp_, AtX_, XGX_;
+};
+
+}  // namespace thetad::reference
