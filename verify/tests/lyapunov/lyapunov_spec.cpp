@@ -1,0 +1,79 @@
+// Verification specs of thetad::solve_lyapunov: properties on seeded random matrices
+// n = 1..30 and agreement with SLICOT SB03MD (independent Bartels-Stewart implementation).
+#include <catch2/catch.hpp>
+
+#include <eigen_matchers.hpp>
+#include <slicot_oracle.hpp>
+#include <thetad/lyapunov.hpp>
+
+#include <cmath>
+#include <limits>
+#include <random>
+
+namespace {
+
+using Eigen::MatrixXd;
+using namespace thetad::test;
+
+constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+MatrixXd Rnd(std::mt19937_64& rng, int r, int c) {
+  std::normal_distribution<double> nd;
+  return MatrixXd::NullaryExpr(r, c, [&] { return nd(rng); });
+}
+
+// Residual bound:  ||T A + A^T T - W||_F / (2 ||T A||_F + ||W||_F) <= k n eps kappa,
+// kappa = ||A||_F ||T||_F / ||W||_F, k = 10.
+// Why: Bartels-Stewart is backward stable in the Schur factorization and the triangular
+// solve, but not for the Lyapunov equation as a whole; its residual is bounded by
+// ~ n eps ||A|| ||T|| (Higham, Accuracy and Stability, 16.2). Normalizing by ||W||
+// leaves the factor kappa >= 1/2. Measured worst over these systems: 0.86 -> k = 10.
+double Bound(const MatrixXd& A, const MatrixXd& T, const MatrixXd& W) {
+  return 10.0 * A.rows() * kEps * A.norm() * T.norm() / W.norm();
+}
+
+TEST_CASE("Lyapunov on seeded random matrices n=1..30: residual within 10 n eps kappa, "
+          "T symmetric; Hurwitz A with W < 0 gives T > 0",
+          "[lyapunov][property]") {
+  std::mt19937_64 rng(7);
+  for (int n = 1; n <= 30; ++n) {
+    for (int rep = 0; rep < 5; ++rep) {
+      INFO("n = " << n << ", rep = " << rep);
+      // General A (shifted so that no lambda_i + lambda_j is near 0), symmetric W.
+      const MatrixXd A = Rnd(rng, n, n) / std::sqrt(double(n)) - 1.5 * MatrixXd::Identity(n, n);
+      const MatrixXd C = Rnd(rng, n, n);
+      const MatrixXd W = C + C.transpose();
+      const MatrixXd T = thetad::solve_lyapunov(A, W);
+      CHECK_THAT(T, SolvesLyapunov(A, W, Bound(A, T, W)));
+      // Hurwitz case with W = -C^T C - I < 0: the solution is positive definite.
+      const Eigen::VectorXcd ev = Eigen::EigenSolver<MatrixXd>(A, false).eigenvalues();
+      if (ev.real().maxCoeff() < 0.0) {
+        const MatrixXd Wn = -(C.transpose() * C) - MatrixXd::Identity(n, n);
+        const MatrixXd P = thetad::solve_lyapunov(A, Wn);
+        CHECK_THAT(P, SolvesLyapunov(A, Wn, Bound(A, P, Wn)));
+        CHECK_THAT(P, IsSymmetricPsd(1e-12));
+        CHECK(Eigen::SelfAdjointEigenSolver<MatrixXd>(P).eigenvalues().minCoeff() > 0.0);
+      }
+    }
+  }
+}
+
+TEST_CASE("Lyapunov agrees with SLICOT SB03MD to 1e-10 on well-conditioned random matrices",
+          "[lyapunov][oracle]") {
+  std::mt19937_64 rng(11);
+  for (int n = 1; n <= 30; ++n) {
+    for (int rep = 0; rep < 3; ++rep) {
+      INFO("n = " << n << ", rep = " << rep);
+      // Well conditioned: eigenvalues of A in Re < -1 (sep(A, -A^T) >= ~2).
+      const MatrixXd A = Rnd(rng, n, n) / std::sqrt(4.0 * n) - 1.5 * MatrixXd::Identity(n, n);
+      const MatrixXd C = Rnd(rng, n, n);
+      const MatrixXd W = C + C.transpose();
+      const MatrixXd T = thetad::solve_lyapunov(A, W);
+      const auto slicot = thetad::oracle::sb03md_lyapunov(A, W);
+      REQUIRE(slicot.info == 0);
+      CHECK_THAT(T, IsApprox(slicot.X, 1e-10));
+    }
+  }
+}
+
+}  // namespace
