@@ -126,7 +126,10 @@ TEST_CASE("CARE with SB02MD-style scaling agrees with SB02MD SCAL='G'", "[care][
   std::mt19937_64 rng(4242);
   for (int n : {2, 5, 9, 18}) {
     RandomSystem s = MakeRandomSystem(rng, n);
-    s.Q *= 1e6;  // ||Q|| >> ||G||: the scaling is active
+    // ||Q|| >> ||G||: the scaling is active (SB02MD reports a factor s = 1e2..1e3). A much
+    // larger ratio (1e6) makes the CARE itself ill-conditioned (the two codes then differ
+    // by up to 1e-7 although rcond(U11) stays moderate), which is not what this checks.
+    s.Q *= 1e3;
     CareOptions opts;
     opts.scale = true;
     const auto ours = thetad::solve_care(s.A, s.B, s.Q, s.R, opts);
