@@ -1,4 +1,5 @@
-// `thetad simulate SCENARIO --controller thetad|sdre|lqr|pid [--seed S] --out DIR [--force]`
+// `thetad simulate SCENARIO --controller thetad|sdre|lqr|pid [--seed S] --out DIR [--force]
+//                  [--compare-sdre] [--timing] [--delay 0|1]`
 //
 // Flies one scenario (a catalog id such as S01, or the path of a scenario file) and
 // writes DIR/metrics.json (deterministic for a given seed: no timing) and
@@ -24,6 +25,7 @@ struct SimulateArgs {
   std::string out;
   bool force = false;
   bool timing = false;
+  bool compare = false;
   int delay = -1;
 };
 
@@ -52,6 +54,7 @@ int run_simulate(const SimulateArgs& a) {
   }
   if (a.delay >= 0) sc.controller_delay_cycles = a.delay;
   opt.seed = a.seed;
+  opt.compare_with_sdre = a.compare;
   tv::RunResult r;
   try {
     r = tv::run_scenario(sc, opt);
@@ -83,6 +86,8 @@ thetad::cli::Action setup(CLI::App& app) {
   sub->add_option("--out", args->out, "Output directory (metrics.json, history.csv)")->required();
   sub->add_flag("--force", args->force, "Overwrite a non-empty output directory");
   sub->add_flag("--timing", args->timing, "Include controller timing in metrics.json (not reproducible)");
+  sub->add_flag("--compare-sdre", args->compare,
+                "Also fly an SDRE shadow (not applied): theta-D vs SDRE agreement metrics and sigma_max(P) history");
   sub->add_option("--delay", args->delay, "Override the one-cycle controller delay (0 or 1)")->check(CLI::Range(0, 1));
   return [args]() { return run_simulate(*args); };
 }

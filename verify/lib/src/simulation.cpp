@@ -146,6 +146,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   const int n_sub = static_cast<int>(std::lround(opt.sim_rate_hz / kControlRate));
   const double h = dt_ctrl / n_sub;
   auto controller = make_controller(opt.controller, opt.design_file, dt_ctrl);
+  // theta-D vs SDRE agreement: an SDRE shadow fed the same inputs, never applied.
+  const bool compare = opt.compare_with_sdre && opt.controller != ControllerKind::Sdre && opt.controller != ControllerKind::Pid;
+  std::unique_ptr<FlightController> shadow;
+  if (compare) shadow = make_controller(ControllerKind::Sdre, opt.design_file, dt_ctrl);
 
   Rng rng(opt.seed);
   const Draw draw = draw_dispersions(sc.dispersions, rng);
@@ -192,6 +196,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       hist.columns.push_back(std::string(to_string(static_cast<Effector>(j))) + (j < kNumAeroSurfaces ? "_deg" : "_throttle"));
     }
     hist.columns.insert(hist.columns.end(), {"qbar_pa", "velocity_m_s", "throttle"});
+    if (compare) hist.columns.insert(hist.columns.end(), {"sigma_max_P", "sigma_max_P_sdre", "torque_sdre_rel_diff"});
     const auto max_rows = static_cast<std::size_t>(kMaxTime * kControlRate / hist_every) + 2;
     hist.rows.assign(max_rows, std::vector<double>(hist.columns.size(), 0.0));
   }
@@ -215,6 +220,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   Eigen::Vector3d sensed_euler = cmd0;
   Eigen::Vector3d err_deg = Eigen::Vector3d::Zero();
   double throttle = 1.0;
+  double rel_diff = 0, rel_sq = 0, sigma_td = 0, sigma_sdre = 0;
 
   auto throttle_at = [&](double time) {
     if (sc.power_pack_out && time >= sc.power_pack_out->time_s) return sc.power_pack_out->thrust_fraction;
@@ -263,6 +269,18 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       m.controller_ns_max = std::max(m.controller_ns_max, ns);
       if (!ok) ++m.controller_failures;
       if (!u_cmd.allFinite()) u_cmd.setZero();
+      if (compare) {
+        Eigen::Vector3d u_sdre;
+        (void)shadow->step(in, u_sdre);
+        // relative difference, floored at 1 kN m so that near-zero torques do not blow it up
+        rel_diff = (u_cmd - u_sdre).norm() / std::max(u_sdre.norm(), 1e3);
+        rel_sq += rel_diff * rel_diff;
+        m.control_rel_diff_max = std::max(m.control_rel_diff_max, rel_diff);
+        if (opt.record_history && cycle % hist_every == 0) {
+          sigma_td = controller->sigma_max_p();
+          sigma_sdre = shadow->sigma_max_p();
+        }
+      }
       u_applied = sc.controller_delay_cycles > 0 ? u_prev : u_cmd;
       u_prev = u_cmd;
 
@@ -373,6 +391,11 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       row[c++] = veh.trajectory(kQbar, tau);
       row[c++] = veh.trajectory(kVelocity, tau);
       row[c++] = throttle;
+      if (compare) {
+        row[c++] = sigma_td;
+        row[c++] = sigma_sdre;
+        row[c++] = rel_diff;
+      }
     }
     ++cycle;
   }
@@ -388,6 +411,10 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
     m.achieved_torque_error_rms_Nm[k] = t > 0 ? std::sqrt(ach_err_sq[k] / t) : 0.0;
   }
   m.controller_ns_mean = n_cycles > 0 ? ctrl_ns_sum / static_cast<double>(n_cycles) : 0.0;
+  if (compare) {
+    m.has_sdre_comparison = true;
+    m.control_rel_diff_rms = n_cycles > 0 ? std::sqrt(rel_sq / static_cast<double>(n_cycles)) : 0.0;
+  }
 
   // ---------------- criteria -----------------
   const Criteria& c = sc.criteria;

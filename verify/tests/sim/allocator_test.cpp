@@ -12,7 +12,7 @@ namespace {
 using namespace thetad::verify;
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-struct Fixture : ::testing::Test {
+struct Allocator : ::testing::Test {
   Vehicle v = load_vehicle();
   EffectorVector lo, hi, w;
   EffectivenessMatrix B;
@@ -28,7 +28,7 @@ struct Fixture : ::testing::Test {
   double weighted_norm(const EffectorVector& d) const { return (d.array().square() / w.array()).sum(); }
 };
 
-TEST_F(Fixture, AchievedEqualsCommandedWhenUnsaturated) {
+TEST_F(Allocator, AchievedEqualsCommandedWhenUnsaturated) {
   const Eigen::Vector3d tau(1e5, -2e5, 5e4);
   EffectorVector d;
   const auto r = allocate(B, tau, lo, hi, w, d);
@@ -38,7 +38,7 @@ TEST_F(Fixture, AchievedEqualsCommandedWhenUnsaturated) {
   EXPECT_LT((r.achieved - tau).norm(), 1e-9 * tau.norm());
 }
 
-TEST_F(Fixture, UnsaturatedSolutionHasMinimumWeightedNorm) {
+TEST_F(Allocator, UnsaturatedSolutionHasMinimumWeightedNorm) {
   const Eigen::Vector3d tau(-3e4, 1.5e5, -8e4);
   EffectorVector d;
   (void)allocate(B, tau, lo, hi, w, d);
@@ -56,7 +56,7 @@ TEST_F(Fixture, UnsaturatedSolutionHasMinimumWeightedNorm) {
   }
 }
 
-TEST_F(Fixture, RedistributionRecoversTheTorqueWhenOneEffectorSaturates) {
+TEST_F(Allocator, RedistributionRecoversTheTorqueWhenOneEffectorSaturates) {
   const Eigen::Vector3d tau(0, 4e5, 0);
   EffectorVector d;
   (void)allocate(B, tau, lo, hi, w, d);
@@ -73,8 +73,8 @@ TEST_F(Fixture, RedistributionRecoversTheTorqueWhenOneEffectorSaturates) {
   EXPECT_LT((B * d2 - tau).norm(), 1e-8 * tau.norm());
 }
 
-TEST_F(Fixture, DegradesGracefullyWhenTheDemandExceedsAuthority) {
-  for (const Eigen::Vector3d tau : {Eigen::Vector3d(5e7, 0, 0), Eigen::Vector3d(0, -5e7, 0),
+TEST_F(Allocator, DegradesGracefullyWhenTheDemandExceedsAuthority) {
+  for (const Eigen::Vector3d& tau : {Eigen::Vector3d(5e7, 0, 0), Eigen::Vector3d(0, -5e7, 0),
                                     Eigen::Vector3d(1e7, 3e7, -2e7)}) {
     EffectorVector d;
     const auto r = allocate(B, tau, lo, hi, w, d);
@@ -91,7 +91,7 @@ TEST_F(Fixture, DegradesGracefullyWhenTheDemandExceedsAuthority) {
   }
 }
 
-TEST_F(Fixture, ZeroDynamicPressureLeavesEnginesAloneAndFinite) {
+TEST_F(Allocator, ZeroDynamicPressureLeavesEnginesAloneAndFinite) {
   const EffectivenessMatrix B0 = effectiveness(v, 0.0, 0.25 * 1.8e6, EffectorVector::Ones());
   const Eigen::Vector3d tau(2e4, 1e5, -3e4);
   EffectorVector d;
@@ -101,7 +101,7 @@ TEST_F(Fixture, ZeroDynamicPressureLeavesEnginesAloneAndFinite) {
   EXPECT_LT(d.head<kNumAeroSurfaces>().cwiseAbs().maxCoeff(), 1e-9);  // surfaces do nothing at qbar = 0
 }
 
-TEST_F(Fixture, LockedSurfaceIsUnknownToTheAllocator) {
+TEST_F(Allocator, LockedSurfaceIsUnknownToTheAllocator) {
   // The allocator is given only effectiveness and travel: it keeps commanding the
   // right inboard elevon; the truth torque misses by that column times the lock error.
   const int j = static_cast<int>(Effector::RightInboardElevon);

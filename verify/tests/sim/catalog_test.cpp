@@ -24,11 +24,10 @@ TEST(Catalog, AllFortySixScenariosLoadWithStableIdsInOrder) {
   ASSERT_EQ(cat.size(), 46u);
   std::set<std::string> families;
   for (std::size_t i = 0; i < cat.size(); ++i) {
-    char id[8];
-    std::snprintf(id, sizeof id, "S%02zu", i + 1);
+    const std::string id = (i + 1 < 10 ? "S0" : "S") + std::to_string(i + 1);
     EXPECT_EQ(cat[i].id, id);
     EXPECT_FALSE(cat[i].description.empty()) << id;
-    EXPECT_THAT(fs::path(cat[i].source_file).filename().string(), StartsWith(std::string(id) + "_"));
+    EXPECT_THAT(fs::path(cat[i].source_file).filename().string(), StartsWith(id + "_"));
     families.insert(cat[i].family);
   }
   EXPECT_EQ(families, (std::set<std::string>{"nominal", "engine", "surface", "wind", "dispersion", "combined"}));
