@@ -6,6 +6,7 @@
 #endif
 #include "thetad/verify/controllers.hpp"
 
+#include "thetad/verify/design_file.hpp"
 #include "toml_strict.hpp"
 
 #include <thetad/reference/pid.hpp>
@@ -27,7 +28,7 @@ namespace {
 template <class Law>
 class RlvFlight final : public FlightController {
  public:
-  explicit RlvFlight(const RlvDesignParameters& p) : ctl_(make_rlv_model(p), make_rlv_design(p)) {}
+  RlvFlight(const RlvAttitudeModel& model, const ThetaDDesign<9, 3>& design) : ctl_(model, design) {}
 
   bool step(const ControllerInput& in, Eigen::Vector3d& torque) noexcept override {
     const Eigen::Vector3d e = rlv_error_angles(in.euler_sensed, in.euler_cmd);
@@ -110,10 +111,8 @@ PidFile load_pid_file(const std::filesystem::path& file) {
   return out;
 }
 
-RlvDesignParameters load_design(const std::filesystem::path& /*file*/) {
-  // TODO(H2 design_file.hpp): read data/designs/rlv_ascent.toml. Until the loader
-  // lands, the design is the recovered one of DESIGN §5 (the library defaults).
-  return RlvDesignParameters{};
+DesignFile load_design(const std::filesystem::path& file) {
+  return load_design_file(file.empty() ? default_design_file() : file);
 }
 
 }  // namespace
@@ -127,21 +126,19 @@ std::unique_ptr<FlightController> make_controller(ControllerKind kind, const std
   switch (kind) {
     case ControllerKind::ThetaD:
     case ControllerKind::Lqr: {
-      RlvDesignParameters p = load_design(design_file);
-      if (kind == ControllerKind::Lqr) {
-        p.terms = 0;
-        p.k.clear();
-        p.a.clear();
-      }
+      const DesignFile df = load_design(design_file);
       try {
-        return std::make_unique<RlvFlight<ThetaDController<RlvAttitudeModel>>>(p);
+        return std::make_unique<RlvFlight<ThetaDController<RlvAttitudeModel>>>(
+            df.make_model(), kind == ControllerKind::Lqr ? df.make_lqr_design() : df.make_design());
       } catch (const std::invalid_argument& e) {
         throw InputError(design_file.string(), 0, 0, e.what());
       }
     }
     case ControllerKind::Sdre: {
       try {
-        return std::make_unique<RlvFlight<reference::SdreController<RlvAttitudeModel>>>(load_design(design_file));
+        const DesignFile df = load_design(design_file);
+        return std::make_unique<RlvFlight<reference::SdreController<RlvAttitudeModel>>>(df.make_model(),
+                                                                                         df.make_design());
       } catch (const std::invalid_argument& e) {
         throw InputError(design_file.string(), 0, 0, e.what());
       }

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -103,6 +104,66 @@ TEST(Flight, HistoryHasTheDocumentedColumnsAtTheRequestedRate) {
   const double dt = r.history.rows[1][0] - r.history.rows[0][0];
   EXPECT_NEAR(dt, 0.1, 1e-9);  // default 10 Hz
   EXPECT_NEAR(r.history.rows.back()[0], r.metrics.cutoff_time_s, 0.2);
+}
+
+TEST(Flight, OneCycleDelayChangesTheResponseAndStillMeetsTheLevels) {
+  const RunResult base = fly("S01", ControllerKind::ThetaD);
+  const RunResult delayed = fly("S39", ControllerKind::ThetaD);
+  ASSERT_EQ(find_scenario(catalog(), "S39").controller_delay_cycles, 1);
+  EXPECT_NE(base.metrics.torque_variation_Nm_per_s, delayed.metrics.torque_variation_Nm_per_s);
+  EXPECT_TRUE(delayed.passed) << describe(delayed);
+}
+
+// Tables are keyed by burn progress: without the throttle-down the burn is 187.5 s;
+// a power-pack-out at t_p (before 150 s) at half thrust ends it at t_p + 2 (187.5 - t_p).
+TEST(Flight, CutoffTimeFollowsTheBurnProgressOfEachThrustSchedule) {
+  Scenario s = find_scenario(catalog(), "S01");
+  s.thrust_reduction = false;
+  RunOptions o;
+  o.record_history = false;
+  EXPECT_NEAR(run_scenario(s, o).metrics.cutoff_time_s, 187.5, 0.02);
+  const Scenario& ppo30 = find_scenario(catalog(), "S02");
+  ASSERT_DOUBLE_EQ(ppo30.power_pack_out->time_s, 30.0);
+  EXPECT_NEAR(run_scenario(ppo30, o).metrics.cutoff_time_s, 30.0 + 2 * (187.5 - 30.0), 0.02);
+}
+
+TEST(Flight, DispersionSeedsDrawDifferentInitialAttitudes) {
+  const RunResult a = fly("S38", ControllerKind::ThetaD, 1);
+  const RunResult b = fly("S38", ControllerKind::ThetaD, 2);
+  ASSERT_FALSE(a.history.rows.empty());
+  // sensed roll/pitch/yaw columns 4..6 at the first sample differ between the draws
+  bool differ = false;
+  for (int c = 4; c <= 6; ++c) differ |= std::abs(a.history.rows[0][c] - b.history.rows[0][c]) > 1e-3;
+  EXPECT_TRUE(differ);
+}
+
+// DESIGN §5: theta-D lies between the fixed-gain LQR (T0) and SDRE. After the
+// pitch-over (t >= 20 s, away from the launch singularity) its torques must be
+// closer to an SDRE shadow's than the LQR's are.
+TEST(Flight, ThetaDTorquesAreCloserToSdreThanLqrAfterThePitchOver) {
+  auto mean_rel_diff = [](ControllerKind k) {
+    RunOptions o;
+    o.controller = k;
+    o.compare_with_sdre = true;
+    const RunResult r = run_scenario(find_scenario(catalog(), "S01"), o);
+    EXPECT_TRUE(r.metrics.has_sdre_comparison);
+    const auto& cols = r.history.columns;
+    const auto c = static_cast<std::size_t>(std::find(cols.begin(), cols.end(), "torque_sdre_rel_diff") - cols.begin());
+    EXPECT_LT(c, cols.size());
+    double sum = 0;
+    int n = 0;
+    for (const auto& row : r.history.rows) {
+      if (row[0] >= 20.0) {
+        sum += row[c];
+        ++n;
+      }
+    }
+    return sum / n;
+  };
+  const double td = mean_rel_diff(ControllerKind::ThetaD);
+  const double lqr = mean_rel_diff(ControllerKind::Lqr);
+  EXPECT_LT(td, lqr);
+  EXPECT_GT(td, 0.0);  // not identical to SDRE: it is an approximation
 }
 
 }  // namespace
