@@ -8,11 +8,14 @@
 // IEEE TAC 24(6)): form the Hamiltonian H = [A -G; -Q -A^T] (2n x 2n), compute its real
 // Schur form with the n stable eigenvalues ordered first (LAPACK dgees, SORT='S'),
 // U = [U11; U21] the first n Schur vectors spanning the stable invariant subspace, then
-// X = U21 U11^-1 from an LU solve of U11^T X^T = U21^T, symmetrized. Optional norm
-// scaling of the Hamiltonian as SLICOT SB02MD with SCAL='G'.
+// X = U21 U11^-1 from an LU solve of U11^T X^T = U21^T (dgetrf/dgecon/dgetrs, as SB02MD),
+// symmetrized. Before that, the sign of every Hamiltonian eigenvalue's real part is
+// certified with its condition number (dtrevc + dtrsna; see CareOptions::imag_axis_tol).
+// Optional norm scaling of the Hamiltonian as SLICOT SB02MD with SCAL='G'.
+// After the solve: relative residual and the eigenvalues of A - G X (dgeev).
 //
-// Cost: about 25 (2n)^3 flops for the ordered Schur form plus O(n^3) for the rest
-// (n = 9: ~20 us; n = 18: ~100 us on one core of a 2020-era x86).
+// Cost: about 25 (2n)^3 flops for the ordered Schur form, ~ (2n)^3 for the eigenvalue
+// condition numbers, O(n^3) for the rest. Timings: bench/ (SDRE cycle benchmarks).
 //
 // Errors are kept apart from outcomes (DESIGN §11):
 //   * bad input to the free functions solve_care / solve_care_g -> std::invalid_argument
@@ -20,7 +23,7 @@
 //   * numerical outcomes (no stabilizing solution, singular U11, Schur failure, and -- on
 //     the noexcept CareSolver path -- non-finite input) -> CareResult::status. When the
 //     status is not Ok, X is filled with quiet NaN so it cannot be used by accident; the
-//     diagnostics (rcond_u11, hamiltonian_axis_distance, stable_count) say why.
+//     diagnostics (stable_count, hamiltonian_axis_margin, rcond_u11) say why.
 #pragma once
 
 #include <Eigen/Core>
@@ -117,7 +120,8 @@ constexpr int twice(int n) { return n == Eigen::Dynamic ? Eigen::Dynamic : 2 * n
 /// decompositions, result) as members, sized once in the constructor. For fixed N,
 /// solve_g performs no heap allocation (verified by verify/tests/care/care_alloc_test.cpp);
 /// the dynamic-size solver allocates only in its constructor as well.
-/// Not thread-safe: one solver per thread.
+/// Not thread-safe: one solver per thread. Size: ~ 4 (2N)^2 doubles of fixed storage
+/// (CareSolver<18> is ~ 50 kB: prefer a member or static object to a small stack).
 template <int N = Eigen::Dynamic>
 class CareSolver {
  public:
@@ -169,8 +173,8 @@ class CareSolver {
 // Free functions: validated entry points (offline use).
 
 namespace detail {
-/// Throws std::invalid_argument naming the argument and condition. B/R: pass has_b=false
-/// for the G form (then `BorG` is G, R is ignored).
+/// Validation of solve_care / solve_care_g input (core/src/care.cpp): throws
+/// std::invalid_argument naming the function, the argument and the violated condition.
 void validate_care_input(const Eigen::Ref<const Eigen::MatrixXd>& A,
                          const Eigen::Ref<const Eigen::MatrixXd>& B,
                          const Eigen::Ref<const Eigen::MatrixXd>& Q,
