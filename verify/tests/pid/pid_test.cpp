@@ -1,6 +1,8 @@
 // Unit tests of the gain-scheduled PID baseline (reference/pid.hpp).
 #include <thetad/reference/pid.hpp>
 
+#include "../sim/alloc_counter.hpp"
+
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
@@ -99,6 +101,16 @@ TEST(Pid, NonFiniteInputIsReportedWithZeroTorqueAndUntouchedIntegral) {
   EXPECT_EQ(pid.integral(), before);
   EXPECT_EQ(pid.control(Eigen::Vector3d::Zero(), Eigen::Vector3d(0, INFINITY, 0), 0, u), PidStatus::NonFiniteInput);
   EXPECT_EQ(pid.control(Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), nan, u), PidStatus::NonFiniteInput);
+}
+
+TEST(Pid, ControlDoesNotAllocate) {
+  GainScheduledPid pid(two_point_table(), PidSettings{});
+  Eigen::Vector3d u;
+  const long before = thetad::test::allocation_count();
+  for (int k = 0; k < 1000; ++k) {
+    (void)pid.control(Eigen::Vector3d(0.01, -0.02, 0.03), Eigen::Vector3d(0.1, 0, 0), 0.1 * k, u);
+  }
+  EXPECT_EQ(thetad::test::allocation_count(), before);
 }
 
 TEST(Pid, ValueCountIsTenPerBreakpoint) {

@@ -2,6 +2,8 @@
 // the vertical-launch singularity, determinism, and the PID baseline.
 #include "thetad/verify/simulation.hpp"
 
+#include "alloc_counter.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -164,6 +166,28 @@ TEST(Flight, ThetaDTorquesAreCloserToSdreThanLqrAfterThePitchOver) {
   const double lqr = mean_rel_diff(ControllerKind::Lqr);
   EXPECT_LT(td, lqr);
   EXPECT_GT(td, 0.0);  // not identical to SDRE: it is an approximation
+}
+
+// The integration loop allocates nothing: a run 1.7 times longer (PPO at 30 s: 345 s
+// against 200 s) makes exactly as many heap allocations (all of them in the set-up).
+TEST(Flight, TheSimulationLoopDoesNotAllocate) {
+  auto count = [](const char* id, ControllerKind k) {
+    RunOptions o;
+    o.controller = k;
+    o.record_history = false;
+    const Scenario s = find_scenario(catalog(), id);
+    const long before = thetad::test::allocation_count();
+    const RunResult r = run_scenario(s, o);
+    const long n = thetad::test::allocation_count() - before;
+    EXPECT_FALSE(r.metrics.diverged);
+    return std::pair<long, double>(n, r.metrics.cutoff_time_s);
+  };
+  for (ControllerKind k : {ControllerKind::ThetaD, ControllerKind::Pid}) {
+    const auto [n_short, t_short] = count("S01", k);
+    const auto [n_long, t_long] = count("S02", k);
+    EXPECT_GT(t_long, 1.5 * t_short);
+    EXPECT_EQ(n_short, n_long);
+  }
 }
 
 }  // namespace
