@@ -202,19 +202,26 @@ struct Metrics {
   std::array<double, 3> torque_variation_Nm_per_s{0, 0, 0}; ///< total variation / flight time
   std::array<double, 3> achieved_torque_error_rms_Nm{0, 0, 0}; ///< commanded - achieved
   double saturation_time_s = 0;          ///< time with >= 1 effector at a position or rate limit
-  bool diverged = false;                 ///< non-finite state, error > 45 deg or rate > 30 deg/s
-  double cutoff_time_s = 0;              ///< main-engine cutoff (end of run)
+  bool diverged = false;                 ///< non-finite state, error > 45 deg or rate > 30 deg/s (run stops)
+  double cutoff_time_s = 0;              ///< main-engine cutoff (end of run; the stop time if diverged)
   double controller_ns_mean = 0;         ///< wall time per control cycle (not deterministic,
   double controller_ns_max = 0;          ///<   excluded from to_json unless asked)
   int controller_failures = 0;           ///< cycles whose status was not Ok (torque held)
   // theta-D vs SDRE agreement (compare_with_sdre)
   bool has_sdre_comparison = false;
-  double control_rel_diff_max = 0;       ///< max ||u_td - u_sdre|| / max(||u_sdre||, floor)
+  double control_rel_diff_max = 0;       ///< max ||u - u_sdre|| / max(||u_sdre||, 1 kN m), every cycle
   double control_rel_diff_rms = 0;
 };
 
 /// Time history at RunOptions::history_rate_hz. Column names in `columns`, one
-/// row per sample, values in the units of the column name.
+/// row per sample, values in the units of the column name:
+///   time_s, cmd_{roll,pitch,yaw}_deg, sensed_{roll,pitch,yaw}_deg (3-2-1, with sensor
+///   errors), err_{roll,pitch,yaw}_deg (truth error rotation), {p,q,r}_deg_s (truth body
+///   rates), torque_cmd_{L,M,N}_Nm (controller output), torque_ach_{L,M,N}_Nm (what the
+///   effectors actually produced), one column per effector (<name>_deg for the 8
+///   aerosurfaces, <name>_throttle for the 4 engine quadrants), qbar_pa, velocity_m_s,
+///   throttle; with compare_with_sdre also sigma_max_P, sigma_max_P_sdre and
+///   torque_sdre_rel_diff.
 struct History {
   std::vector<std::string> columns;
   std::vector<std::vector<double>> rows;
