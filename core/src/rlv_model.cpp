@@ -138,6 +138,7 @@ void RlvDesignParameters::validate() const {
   if (k.size() != static_cast<std::size_t>(terms) || a.size() != static_cast<std::size_t>(terms))
     throw std::invalid_argument("RlvDesignParameters.k and .a must have `terms` = " + std::to_string(terms) +
                                 " entries");
+  if (t0_refinement_steps < 0) throw std::invalid_argument("RlvDesignParameters.t0_refinement_steps must be >= 0");
   for (std::size_t i = 0; i < a.size(); ++i) {
     if (!std::isfinite(k[i])) throw std::invalid_argument("RlvDesignParameters.k[" + std::to_string(i) + "] must be finite");
     if (!(std::isfinite(a[i]) && a[i] >= 0.0))
@@ -162,6 +163,8 @@ ThetaDDesign<9, 3> make_rlv_design(const RlvDesignParameters& params) {
   d.terms = params.terms;
   d.k = params.k;
   d.a = params.a;
+  d.care.scale = params.care_scaling;
+  d.t0_refinement_steps = params.t0_refinement_steps;
   return d;
 }
 

@@ -129,11 +129,15 @@ struct RlvDesignParameters {
   std::vector<double> k{1.0, 1.0};        ///< k_i (Eq. 20)
   std::vector<double> a{0.01, 0.01};      ///< a_i (Eq. 20), 1/s
   double pitch_guard = RlvAttitudeModel::kDefaultPitchGuard;  ///< rad, in (0, pi/2)
+  /// CARE options for T0 (and the SDRE reference): SB02MD-style Hamiltonian scaling. The
+  /// RLV's Q spans 7 orders of magnitude; scaling lowers the Schur residual ~1e-8 -> ~1e-12.
+  bool care_scaling = true;
+  int t0_refinement_steps = 2;  ///< Newton-Kleinman steps on T0 (ThetaDDesign), >= 0
 
   /// @throws std::invalid_argument naming the field: non-finite entries, q_diag < 0,
   ///   g_omega not symmetric positive definite, |theta0| >= pitch_guard (A0 must lie
   ///   inside the guarded region), pitch_guard outside (0, pi/2), terms < 0, k/a sizes,
-  ///   a_i < 0.
+  ///   a_i < 0, t0_refinement_steps < 0.
   void validate() const;
 };
 
@@ -141,7 +145,8 @@ struct RlvDesignParameters {
 [[nodiscard]] RlvAttitudeModel make_rlv_model(const RlvDesignParameters& params);
 
 /// The ScheduledG ThetaDDesign of the parameters: Q = diag(q_diag), A0 = F(x0) at
-/// attitude0 with omega0 = 0 (independent of the inertia), K, k, a.
+/// attitude0 with omega0 = 0 (independent of the inertia), K, k, a, care_scaling,
+/// t0_refinement_steps.
 /// @throws std::invalid_argument via params.validate().
 [[nodiscard]] ThetaDDesign<9, 3> make_rlv_design(const RlvDesignParameters& params);
 

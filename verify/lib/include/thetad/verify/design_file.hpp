@@ -1,0 +1,53 @@
+// thetad/verify/design_file.hpp -- loader of theta-D design files (data/designs/*.toml).
+//
+// Format "thetad-design" version 1 (documented in the header comment of
+// data/designs/rlv_ascent.toml):
+//   [design]  format = "thetad-design", version = 1, model = "rlv_attitude", description?
+//   [x0]      phi_deg, theta_deg, psi_deg      (A0 = F(x0), omega0 = 0; Eq. 31)
+//   [weights] q_diag = [9 numbers >= 0], g_omega = 3x3 symmetric positive definite
+//   [series]  terms = K >= 0, k = [K numbers], a = [K numbers >= 0]   (Eq. 20)
+//   [guard]   pitch_deg in (0, 90)             (S(gamma) singularity guard)
+//   [care]?   scale = bool (default true), t0_refinement_steps = int >= 0 (default 2)
+// Every key is required unless marked "?"; unknown keys/tables are rejected.
+//
+// Errors: InputError (thetad/verify/simulation.hpp) carrying file, line, column and the
+// key: toml++ syntax errors at their source position; type/range errors and unknown keys
+// at the offending node; semantic errors found by RlvDesignParameters::validate() and by
+// the synthesis (no stabilizing T0, non-Hurwitz Acl) at the [design] table.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include <thetad/rlv_model.hpp>
+#include <thetad/theta_d.hpp>
+
+namespace thetad::verify {
+
+/// A loaded design file: the RLV theta-D parameter set (one for all scenarios).
+struct DesignFile {
+  std::string source;        ///< file name used in error messages
+  std::string model;         ///< "rlv_attitude"
+  std::string description;
+  RlvDesignParameters parameters;  ///< radians; feed make_rlv_model / make_rlv_design
+
+  [[nodiscard]] RlvAttitudeModel make_model() const { return make_rlv_model(parameters); }
+  /// The theta-D design (ScheduledG form).
+  [[nodiscard]] ThetaDDesign<9, 3> make_design() const { return make_rlv_design(parameters); }
+  /// The same design with terms = 0: the LQR-with-T0-only baseline (DESIGN §8).
+  [[nodiscard]] ThetaDDesign<9, 3> make_lqr_design() const;
+};
+
+/// Default design file: <THETAD_DATA_DIR>/designs/rlv_ascent.toml.
+[[nodiscard]] std::filesystem::path default_design_file();
+
+/// Loads and validates a design file. Also synthesizes the controller once (T0 CARE,
+/// Hurwitz Acl, Lyapunov operator) so that a design that cannot be synthesized is
+/// rejected here. @throws InputError (file:line:column, key).
+[[nodiscard]] DesignFile load_design_file(const std::filesystem::path& file);
+
+/// As load_design_file, from TOML text; `source_name` is used in error messages.
+[[nodiscard]] DesignFile parse_design_file(std::string_view toml_text, const std::string& source_name);
+
+}  // namespace thetad::verify

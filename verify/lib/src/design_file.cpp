@@ -1,0 +1,141 @@
+// Loader of theta-D design files (thetad/verify/design_file.hpp).
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 false positive in Eigen rcond (CareSolver<9>)
+#endif
+#include "thetad/verify/design_file.hpp"
+
+#include <numbers>
+#include <stdexcept>
+
+#include "thetad/verify/simulation.hpp"
+#include "toml_strict.hpp"
+
+namespace thetad::verify {
+namespace {
+
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+DesignFile parse_table(const toml::table& root, const std::string& fname) {
+  detail::StrictTable top(root, fname, "");
+  DesignFile out;
+  out.source = fname;
+
+  detail::StrictTable d(top.table("design"), fname, "design");
+  if (d.string("format") != "thetad-design") d.fail("format", "expected \"thetad-design\"");
+  {
+    const double v = d.number("version");
+    if (v != 1.0) d.fail("version", "unsupported version (expected 1)");
+  }
+  out.model = d.string("model");
+  if (out.model != "rlv_attitude") d.fail("model", "unknown model \"" + out.model + "\" (expected \"rlv_attitude\")");
+  out.description = d.string_or("description", "");
+  d.finish();
+
+  RlvDesignParameters& p = out.parameters;
+  detail::StrictTable x0(top.table("x0"), fname, "x0");
+  p.attitude0 = Eigen::Vector3d(x0.number("phi_deg", -180.0, 180.0), x0.number("theta_deg", -90.0, 90.0),
+                                x0.number("psi_deg", -180.0, 180.0)) *
+                kDeg;
+  x0.finish();
+
+  detail::StrictTable w(top.table("weights"), fname, "weights");
+  const auto q = w.numbers("q_diag", 9, 0.0, 1e300);
+  for (int i = 0; i < 9; ++i) p.q_diag(i) = q[static_cast<std::size_t>(i)];
+  {
+    const toml::array& g = w.array("g_omega");
+    if (g.size() != 3) detail::fail_at(fname, g.source(), "weights.g_omega", "expected 3 rows, got " + std::to_string(g.size()));
+    for (std::size_t r = 0; r < 3; ++r) {
+      const toml::array* row = g[r].as_array();
+      if (!row) detail::fail_at(fname, g[r].source(), "weights.g_omega", "expected a row array of 3 numbers");
+      const auto v = w.numbers_of(*row, "g_omega", 3);
+      for (std::size_t c = 0; c < 3; ++c) p.g_omega(static_cast<Eigen::Index>(r), static_cast<Eigen::Index>(c)) = v[c];
+    }
+    try {
+      (void)RlvAttitudeModel(p.g_omega);
+    } catch (const std::invalid_argument& e) {
+      detail::fail_at(fname, g.source(), "weights.g_omega", e.what());
+    }
+  }
+  w.finish();
+
+  detail::StrictTable s(top.table("series"), fname, "series");
+  {
+    const toml::node& tn = s.required("terms");
+    const auto ti = tn.as_integer();
+    if (!ti || ti->get() < 0 || ti->get() > 64)
+      detail::fail_at(fname, tn.source(), "series.terms", "expected an integer in [0, 64]");
+    p.terms = static_cast<int>(ti->get());
+  }
+  if (p.terms > 0) {
+    p.k = s.numbers("k", p.terms, -1e300, 1e300);
+    p.a = s.numbers("a", p.terms, 0.0, 1e300);
+  } else {
+    // K = 0: k and a must be empty arrays if given
+    for (const char* key : {"k", "a"}) {
+      const toml::array* arr = s.array_or_null(key);
+      if (arr && !arr->empty()) detail::fail_at(fname, arr->source(), std::string("series.") + key, "must be empty when terms = 0");
+    }
+    p.k.clear();
+    p.a.clear();
+  }
+  s.finish();
+
+  detail::StrictTable gd(top.table("guard"), fname, "guard");
+  p.pitch_guard = gd.number("pitch_deg", 1e-9, 90.0 - 1e-9) * kDeg;
+  gd.finish();
+
+  if (const toml::table* ct = top.table_or_null("care")) {
+    detail::StrictTable c(*ct, fname, "care");
+    p.care_scaling = c.boolean_or("scale", true);
+    if (const toml::node* n = c.node("t0_refinement_steps")) {
+      const auto v = n->as_integer();
+      if (!v || v->get() < 0 || v->get() > 100)
+        detail::fail_at(fname, n->source(), "care.t0_refinement_steps", "expected an integer in [0, 100]");
+      p.t0_refinement_steps = static_cast<int>(v->get());
+    }
+    c.finish();
+  }
+  top.finish();
+
+  // Semantic checks and synthesis, reported at the [design] table.
+  const toml::source_region where = root.get("design")->source();
+  try {
+    p.validate();
+    ThetaDController<RlvAttitudeModel> probe(make_rlv_model(p), make_rlv_design(p));
+    (void)probe;
+  } catch (const std::invalid_argument& e) {
+    detail::fail_at(fname, where, "design", e.what());
+  }
+  return out;
+}
+
+}  // namespace
+
+ThetaDDesign<9, 3> DesignFile::make_lqr_design() const {
+  RlvDesignParameters p = parameters;
+  p.terms = 0;
+  p.k.clear();
+  p.a.clear();
+  return make_rlv_design(p);
+}
+
+std::filesystem::path default_design_file() {
+  return std::filesystem::path(THETAD_DATA_DIR) / "designs" / "rlv_ascent.toml";
+}
+
+DesignFile load_design_file(const std::filesystem::path& file) {
+  const toml::table root = detail::parse_toml_file(file);
+  return parse_table(root, file.string());
+}
+
+DesignFile parse_design_file(std::string_view toml_text, const std::string& source_name) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, source_name);
+  } catch (const toml::parse_error& e) {
+    throw InputError(source_name, e.source().begin.line, e.source().begin.column, std::string(e.description()));
+  }
+  return parse_table(root, source_name);
+}
+
+}  // namespace thetad::verify
