@@ -47,6 +47,7 @@ struct CampaignArgs {
   std::optional<unsigned long long> seed;
   std::optional<int> jobs;
   std::optional<int> history_runs;
+  std::string history_scenarios;
   std::string catalog;
   std::string out;
   bool no_report = false;
@@ -114,6 +115,8 @@ thetad::cli::Action setup_campaign(CLI::App& app) {
   sub->add_option("--seed", a->seed, "campaign seed (per-run seeds derive from it)");
   sub->add_option("--jobs,-j", a->jobs, "worker threads (default: all cores)");
   sub->add_option("--history-runs", a->history_runs, "runs 0..K-1 keep history.csv (default 1)");
+  sub->add_option("--history-scenarios", a->history_scenarios,
+                  "scenarios keeping history.csv: comma-separated IDs, 'all' or 'paper' (the paper's three cases)");
   sub->add_option("--catalog", a->catalog, "scenario catalog directory (default: data/scenarios)");
   sub->add_option("--out", a->out, "output directory (created; must be empty unless --force)")->required();
   sub->add_flag("--no-report", a->no_report, "do not run `thetad report` at the end");
@@ -135,6 +138,11 @@ thetad::cli::Action setup_campaign(CLI::App& app) {
       if (a->seed) cfg.seed = *a->seed;
       if (a->jobs) cfg.jobs = *a->jobs;
       if (a->history_runs) cfg.history_runs = *a->history_runs;
+      if (!a->history_scenarios.empty()) {
+        cfg.history_scenarios = (a->history_scenarios == "all" || a->history_scenarios == "paper")
+                                    ? std::vector<std::string>{a->history_scenarios}
+                                    : split_list(a->history_scenarios);
+      }
       if (!a->catalog.empty()) cfg.catalog_dir = a->catalog;
       plan = tv::plan_campaign(cfg);
       check_out_dir(out, a->force);

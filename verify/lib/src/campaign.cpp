@@ -50,6 +50,7 @@ void CampaignConfig::validate() const {
   }
   if (scenarios.empty()) throw InputError("scenarios: must name at least one scenario (or \"all\")");
   if (controllers.empty()) throw InputError("controllers: must name at least one controller");
+  if (history_scenarios.empty()) throw InputError("history_scenarios: must be \"all\", \"paper\" or a list of IDs");
 }
 
 namespace {
@@ -62,6 +63,7 @@ std::vector<std::string> string_list(const fs::path& file, const toml::node& nod
   std::vector<std::string> out;
   if (const auto* s = node.as_string()) {
     if (allow_all && s->get() == "all") return {"all"};
+    if (allow_all && key == "history_scenarios" && s->get() == "paper") return {"paper"};
     toml_fail(file, node.source(), fmt::format("{}: expected a list of strings{}", key, allow_all ? " or \"all\"" : ""));
   }
   const auto* arr = node.as_array();
@@ -119,6 +121,8 @@ CampaignConfig load_campaign_config(const fs::path& file) {
       cfg.jobs = integer_in<int>(file, node, key, 0, 4096);
     } else if (key == "history_runs") {
       cfg.history_runs = integer_in<int>(file, node, key, 0, 1000000);
+    } else if (key == "history_scenarios") {
+      cfg.history_scenarios = string_list(file, node, key, true);
     } else if (key == "history_rate_hz") {
       const auto v = node.value<double>();
       if (!v || !(*v > 0.0 && *v <= 50.0)) toml_fail(file, node.source(), "history_rate_hz: expected a number in (0, 50]");
@@ -206,6 +210,27 @@ CampaignPlan plan_campaign(const CampaignConfig& config) {
     // Catalog order, so that a campaign's layout does not depend on how the list was typed.
     std::sort(plan.scenarios.begin(), plan.scenarios.end(),
               [](const Scenario& a, const Scenario& b) { return a.id < b.id; });
+  }
+  // Which scenarios keep histories.
+  plan.keep_history.assign(plan.scenarios.size(), 0);
+  const auto& hs = config.history_scenarios;
+  if (hs.size() == 1 && hs[0] == "all") {
+    std::fill(plan.keep_history.begin(), plan.keep_history.end(), 1);
+  } else if (hs.size() == 1 && hs[0] == "paper") {
+    for (const auto& [role, id] : paper_case_ids(plan.scenarios)) {
+      for (std::size_t i = 0; i < plan.scenarios.size(); ++i) {
+        if (plan.scenarios[i].id == id) plan.keep_history[i] = 1;
+      }
+    }
+  } else {
+    for (const auto& id : hs) {
+      const auto it = std::find_if(plan.scenarios.begin(), plan.scenarios.end(),
+                                   [&](const Scenario& s) { return upper(s.id) == upper(id); });
+      if (it == plan.scenarios.end()) {
+        throw InputError(fmt::format("history_scenarios: '{}' is not a scenario of this campaign", id));
+      }
+      plan.keep_history[static_cast<std::size_t>(it - plan.scenarios.begin())] = 1;
+    }
   }
   std::set<ControllerKind> seen;
   for (const auto& name : config.controllers) {
@@ -324,6 +349,10 @@ json plan_to_json(const CampaignPlan& plan) {
   j["seed"] = plan.config.seed;
   j["runs"] = plan.config.runs;
   j["history_runs"] = plan.config.history_runs;
+  j["history_scenarios"] = json::array();
+  for (std::size_t i = 0; i < plan.scenarios.size(); ++i) {
+    if (plan.keep_history[i]) j["history_scenarios"].push_back(plan.scenarios[i].id);
+  }
   j["history_rate_hz"] = plan.config.history_rate_hz;
   j["compare_with_sdre"] = plan.config.compare_with_sdre;
   j["catalog_dir"] = plan.config.catalog_dir.lexically_normal().string();
@@ -376,7 +405,7 @@ CampaignOutcome run_campaign(const CampaignPlan& plan, const fs::path& out_dir, 
       opt.seed = derive_seed(plan.config.seed, sc.id, k);
       opt.record_history = true;  // every run: its 1 Hz error trace feeds the Monte Carlo envelopes
       opt.history_rate_hz = plan.config.history_rate_hz;
-      const bool keep_history = k < plan.config.history_runs;
+      const bool keep_history = k < plan.config.history_runs && plan.keep_history[s] != 0;
       opt.compare_with_sdre = keep_history && plan.config.compare_with_sdre && opt.controller == ControllerKind::ThetaD;
       const RunResult r = run_scenario(sc, opt);
       const double run_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();

@@ -77,7 +77,7 @@ bool wait_for_runs(const fs::path& out, std::size_t n, double timeout_s) {
 TEST(CampaignCli, AllScenariosOneRunThetaDMeetTheirCriteria) {
   const fs::path d = scratch("all46");
   const auto r = run_cli({"campaign", "--config", smoke_config(), "--scenarios", "all", "--controllers", "thetad",
-                          "--runs", "1", "--no-report", "--out", (d / "out").string()},
+                          "--runs", "1", "--history-runs", "0", "--no-report", "--out", (d / "out").string()},
                          d / "log");
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json s = json::parse(slurp(d / "out/summary.json"));

@@ -1,6 +1,7 @@
 // Campaign configuration files (load_campaign_config) and validation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include <unistd.h>
@@ -68,4 +69,54 @@ TEST(CampaignConfig, ValidateRejectsZeroRunsAndEmptyLists) {
   c.runs = 1;
   c.controllers.clear();
   EXPECT_THROW(c.validate(), tv::InputError);
+}
+
+TEST(CampaignPlan, PaperHistoryScenariosAreTheThreePaperCases) {
+  tv::CampaignConfig c;
+  c.controllers = {"thetad"};
+  c.history_scenarios = {"paper"};
+  const auto plan = tv::plan_campaign(c);
+  const auto cases = tv::paper_case_ids(plan.scenarios);
+  ASSERT_EQ(cases.size(), 3u);
+  std::vector<std::string> kept;
+  for (std::size_t i = 0; i < plan.scenarios.size(); ++i) {
+    if (plan.keep_history[i]) kept.push_back(plan.scenarios[i].id);
+  }
+  std::vector<std::string> expected;
+  for (const auto& [role, id] : cases) expected.push_back(id);
+  std::sort(expected.begin(), expected.end());
+  EXPECT_EQ(kept, expected);
+}
+
+TEST(CampaignPlan, PaperCasesMatchTheirEvents) {
+  const auto catalog = tv::load_catalog();
+  for (const auto& [role, id] : tv::paper_case_ids(catalog)) {
+    const tv::Scenario& s = tv::find_scenario(catalog, id);
+    if (role == "nominal") {
+      EXPECT_TRUE(s.locks.empty() && !s.power_pack_out) << id;
+    } else if (role == "elevon_lock") {
+      ASSERT_EQ(s.locks.size(), 1u) << id;
+      EXPECT_EQ(s.locks[0].effector, tv::Effector::RightInboardElevon);
+      EXPECT_DOUBLE_EQ(s.locks[0].angle_deg, 10.0);
+      EXPECT_DOUBLE_EQ(s.locks[0].start_s, 50.0);
+      EXPECT_DOUBLE_EQ(s.locks[0].duration_s, 30.0);
+    } else {
+      EXPECT_EQ(role, "power_pack_out");
+      ASSERT_TRUE(s.power_pack_out.has_value()) << id;
+      EXPECT_DOUBLE_EQ(s.power_pack_out->time_s, 105.0);
+    }
+  }
+}
+
+TEST(CampaignPlan, UnknownIdsAndDuplicatesAreInputErrors) {
+  tv::CampaignConfig c;
+  c.scenarios = {"S01", "S02"};
+  c.history_scenarios = {"S03"};
+  EXPECT_THROW((void)tv::plan_campaign(c), tv::InputError);
+  c.history_scenarios = {"all"};
+  c.scenarios = {"S01", "s01"};
+  EXPECT_THROW((void)tv::plan_campaign(c), tv::InputError);
+  c.scenarios = {"S01"};
+  c.controllers = {"pid", "PID"};
+  EXPECT_THROW((void)tv::plan_campaign(c), tv::InputError);
 }

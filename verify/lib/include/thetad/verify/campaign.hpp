@@ -56,6 +56,9 @@ struct CampaignConfig {
   std::uint64_t seed = 1;        ///< campaign seed
   int jobs = 0;                  ///< worker threads; 0 = all cores (omp_get_num_procs)
   int history_runs = 1;          ///< runs 0..history_runs-1 keep history.csv (0 = none)
+  /// Scenarios whose runs keep history.csv: {"all"}, {"paper"} (the paper's three
+  /// cases, see paper_case_ids) or IDs (each must be flown by the campaign).
+  std::vector<std::string> history_scenarios{"all"};
   double history_rate_hz = 10.0; ///< rate of history.csv and of the samples behind trace.csv
   bool compare_with_sdre = true; ///< theta-D runs with history also fly an SDRE shadow
   /// Throws InputError naming the setting and the violated condition.
@@ -64,8 +67,8 @@ struct CampaignConfig {
 
 /// Reads a campaign TOML file: a [campaign] table with the keys of CampaignConfig
 /// (scenarios = "all" or a list of IDs, controllers, runs, seed, jobs,
-/// history_runs, history_rate_hz, compare_with_sdre, catalog_dir relative to the
-/// file). Unknown keys and wrong types throw InputError with file:line:column.
+/// history_runs, history_scenarios ("all", "paper" or a list of IDs),
+/// history_rate_hz, compare_with_sdre, catalog_dir relative to the file). Unknown keys and wrong types throw InputError with file:line:column.
 [[nodiscard]] CampaignConfig load_campaign_config(const std::filesystem::path& file);
 
 /// A resolved campaign: the scenarios and controllers it flies.
@@ -73,6 +76,7 @@ struct CampaignPlan {
   CampaignConfig config;
   std::vector<Scenario> scenarios;          ///< in catalog order of the requested IDs
   std::vector<ControllerKind> controllers;  ///< in the requested order
+  std::vector<char> keep_history;           ///< per scenario: its runs < history_runs keep history.csv
   std::string catalog_fingerprint;          ///< fnv1a64 over the catalog's file names + bytes
   [[nodiscard]] std::size_t total_runs() const noexcept;
 };
