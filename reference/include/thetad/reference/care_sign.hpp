@@ -146,7 +146,7 @@ class SignCareSolver {
     const Eigen::Index n = n_;
     r.X.setZero();
     if (A.rows() != n || A.cols() != n || G.rows() != n || G.cols() != n || Q.rows() != n || Q.cols() != n) {
-      r.status = SignCareStatus::NonFiniteInput;
+      r.status = SignCareStatus::DimensionMismatch;
       return r;
     }
     r.iterations = 0;
@@ -175,7 +175,13 @@ class SignCareSolver {
         r.iterations = k;
         return r;
       }
-      Zinv_.noalias() = lu_.inverse();
+      // Z⁻¹ = U⁻¹ L⁻¹ P: two triangular solves on P·I (lu_.inverse() would copy the
+      // decomposition, which allocates for the dynamic size).
+      Zinv_.setZero();
+      const auto& perm = lu_.permutationP().indices();
+      for (Eigen::Index i = 0; i < 2 * n; ++i) Zinv_(perm(i), i) = 1.0;
+      lu_.matrixLU().template triangularView<Eigen::UnitLower>().solveInPlace(Zinv_);
+      lu_.matrixLU().template triangularView<Eigen::Upper>().solveInPlace(Zinv_);
       double c = 1.0;
       if (scaling) {
         const double log_det = u_diag.cwiseAbs().array().log().sum();

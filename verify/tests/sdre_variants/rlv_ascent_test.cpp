@@ -1,0 +1,71 @@
+// The SDRE variants agree with the Schur-method SDRE (SdreController) to ≤ 1e-8 relative in P
+// at every 50 Hz cycle of a synthetic RLV ascent (θ from 90° to ~23°, see ascent.hpp), and
+// Newton–Kleinman, warm-started from the previous cycle, needs the Schur fallback only for
+// its cold start.
+#include <gtest/gtest.h>
+
+#include <iostream>
+
+#include "ascent.hpp"
+#include "thetad/reference/sdre.hpp"
+#include "thetad/reference/sdre_variants.hpp"
+#include "thetad/rlv_model.hpp"
+
+namespace {
+
+using thetad::ControlStatus;
+using thetad::RlvAttitudeModel;
+using Schur = thetad::reference::SdreController<RlvAttitudeModel>;
+using Sign = thetad::reference::SdreSignController<RlvAttitudeModel>;
+using Nk = thetad::reference::SdreNewtonKleinmanController<RlvAttitudeModel>;
+
+constexpr double kAgreement = 1e-8;
+constexpr double kControlPeriod = 0.02;  // 50 Hz
+constexpr double kAscentEnd = 187.5;     // s, main-engine cutoff
+
+TEST(SdreVariants, AgreeWithSchurTo1e8AlongRlvAscentAndNewtonKleinmanFallsBackOnlyAtColdStart) {
+  const thetad::RlvDesignParameters params;
+  const auto model = thetad::make_rlv_model(params);
+  const auto design = thetad::make_rlv_design(params);
+  Schur schur(model, design);
+  Sign sign(model, design);
+  Nk nk(model, design);
+  double worst_sign = 0.0, worst_nk = 0.0, worst_t_sign = 0.0, worst_t_nk = 0.0;
+  int cycles = 0;
+  for (double t = 0.0; t <= kAscentEnd; t += kControlPeriod, ++cycles) {
+    const auto s = thetad::test::ascent_sample(t);
+    apply_sample(schur, s);
+    apply_sample(sign, s);
+    apply_sample(nk, s);
+    RlvAttitudeModel::StateMatrix P_ref = RlvAttitudeModel::StateMatrix::Zero(), P_sign = P_ref, P_nk = P_ref;
+    ASSERT_EQ(schur.gain(s.x, t, P_ref), ControlStatus::Ok) << "t=" << t;
+    ASSERT_EQ(sign.gain(s.x, t, P_sign), ControlStatus::Ok) << "t=" << t;
+    ASSERT_EQ(nk.gain(s.x, t, P_nk), ControlStatus::Ok) << "t=" << t;
+    const double ds = (P_sign - P_ref).norm() / P_ref.norm();
+    const double dn = (P_nk - P_ref).norm() / P_ref.norm();
+    if (ds > worst_sign) { worst_sign = ds; worst_t_sign = t; }
+    if (dn > worst_nk) { worst_nk = dn; worst_t_nk = t; }
+    // The controls agree as well (same P, same input map).
+    RlvAttitudeModel::InputVector u_ref = RlvAttitudeModel::InputVector::Zero(), u_nk = u_ref;
+    ASSERT_EQ(schur.control(s.x, t, u_ref), ControlStatus::Ok);
+    ASSERT_EQ(nk.control(s.x, t, u_nk), ControlStatus::Ok);
+    EXPECT_LE((u_nk - u_ref).norm(), kAgreement * u_ref.norm() + 1e-300) << "t=" << t;
+  }
+  const auto& c = nk.solver().counters();
+  std::cout << "ascent cycles " << cycles << ": worst rel. diff sign " << worst_sign << " (t=" << worst_t_sign
+            << "), NK " << worst_nk << " (t=" << worst_t_nk << "); NK solves " << c.solves
+            << ", converged " << c.converged << ", mean steps "
+            << static_cast<double>(c.newton_steps) / static_cast<double>(c.converged)
+            << ", fallbacks: cold start " << c.no_warm_start << ", not stabilizing " << c.not_stabilizing
+            << ", not converged " << c.not_converged << ", Lyapunov failed " << c.lyapunov_failed << "\n";
+  ::testing::Test::RecordProperty("nk_fallbacks", static_cast<int>(c.fallbacks()));
+  ::testing::Test::RecordProperty("nk_mean_steps_x100",
+                                  static_cast<int>(100.0 * static_cast<double>(c.newton_steps) /
+                                                   static_cast<double>(c.converged)));
+  EXPECT_LE(worst_sign, kAgreement);
+  EXPECT_LE(worst_nk, kAgreement);
+  EXPECT_EQ(c.no_warm_start, 1u);
+  EXPECT_EQ(c.fallbacks(), 0u);
+}
+
+}  // namespace
