@@ -496,8 +496,8 @@ std::vector<Figure> agreement_figures(const Campaign& c, Script& gp, const fs::p
   std::vector<Figure> figs;
   if (std::find(c.controllers.begin(), c.controllers.end(), "thetad") == c.controllers.end()) return figs;
   static const std::array<const char*, 3> kCaseColors{"#0072B2", "#D55E00", "#009E73"};
-  Panel diff{"relative control difference ||u_{/Symbol q}-D - u_{SDRE}|| / ||u_{SDRE}||", "-", {}, "set logscale y\n"};
-  Panel sig{"{/Symbol s}_{max}(P): {/Symbol q}-D (solid) and SDRE (dashed)", "-", {}, "set logscale y\n"};
+  Panel diff{"relative control difference ||u_{/Symbol q}-D - u_{SDRE}|| / ||u_{SDRE}||", "ratio", {}, "set logscale y\n"};
+  Panel sig{"{/Symbol s}_{max}(P): {/Symbol q}-D (solid) and SDRE (dashed)", "{/Symbol s}_{max}(P)", {}, "set logscale y\n"};
   std::vector<std::pair<std::string, std::string>> targets = cases;
   if (targets.empty() && !c.scenarios.empty()) targets.emplace_back("", c.scenarios.front()["id"].get<std::string>());
   for (std::size_t i = 0; i < targets.size(); ++i) {
@@ -584,8 +584,10 @@ std::vector<Figure> timing_figures(const Campaign& c, Script& gp, const fs::path
     const json& jc = c.timing["controllers"][ctl]["metrics"];
     if (!jc.contains("controller_ns_mean")) continue;
     const double med = jc["controller_ns_mean"]["median"].is_number() ? jc["controller_ns_mean"]["median"].get<double>() : 0;
-    const double mx = jc.contains("controller_ns_max") && jc["controller_ns_max"]["max"].is_number()
-                          ? jc["controller_ns_max"]["max"].get<double>() : med;
+    // The per-run worst cycle, median over runs: the max over all runs is dominated by
+    // OS preemption on a shared machine and says little about the controller.
+    const double mx = jc.contains("controller_ns_max") && jc["controller_ns_max"]["median"].is_number()
+                          ? jc["controller_ns_max"]["median"].get<double>() : med;
     text += fmt::format("{},{},{:.6g},{:.6g}\n", n++, md_label_of(ctl) == "θ-D" ? "{/Symbol q}-D" : md_label_of(ctl), med, mx);
   }
   if (n == 0) {
@@ -597,11 +599,11 @@ std::vector<Figure> timing_figures(const Campaign& c, Script& gp, const fs::path
   const fs::path png = plots / "time_per_cycle.png";
   gp.raw(fmt::format(
       "\nset terminal {} size 900,500 enhanced font 'Sans,10'\nset output {}\n"
-      "set title 'Controller time per 50 Hz cycle (median of per-run means; max of per-run maxima)'\n"
+      "set title 'Controller wall time per 50 Hz cycle, median over runs (includes OS preemption)'\n"
       "set ylabel 'ns per cycle'\nunset xlabel\nset logscale y\nset style fill solid 0.7\nset boxwidth 0.35\n"
       "set xrange [-0.6:{}]\nset key top left\n"
-      "plot '{}' using ($1-0.18):3:xtic(2) with boxes lc rgb '#0072B2' title 'median of mean', \\\n"
-      "     '' using ($1+0.18):4 with boxes lc rgb '#D55E00' title 'max'\n"
+      "plot '{}' using ($1-0.18):3:xtic(2) with boxes lc rgb '#0072B2' title 'mean cycle of a run', \\\n"
+      "     '' using ($1+0.18):4 with boxes lc rgb '#D55E00' title 'worst cycle of a run'\n"
       "unset logscale y\nset style fill empty\nset xrange [*:*]\nset xtics auto\nset key outside right top\nset output\n",
       gp.terminal(), quote(png.filename()), n - 0.4, file.lexically_relative(plots).string()));
   figs.push_back({"Controllers' wall time per control cycle on this machine", png});
@@ -689,7 +691,7 @@ std::string score_table_md(const Campaign& c) {
 
 std::string timing_table_md(const Campaign& c) {
   if (c.timing.is_null()) return "timing.json missing.\n";
-  std::string s = "| controller | median time per cycle [µs] | max time per cycle [µs] | simulated s per wall s (per thread) |\n"
+  std::string s = "| controller | mean time per cycle [µs] | worst cycle of a run [µs] | simulated s per wall s (per thread) |\n"
                   "|---|---|---|---|\n";
   for (const auto& ctl : c.controllers) {
     const json& jc = c.timing["controllers"][ctl];
@@ -699,9 +701,10 @@ std::string timing_table_md(const Campaign& c) {
                                                             : std::string("n/a");
     };
     s += fmt::format("| {} | {} | {} | {} |\n", md_label_of(ctl), us("controller_ns_mean", "median"),
-                     us("controller_ns_max", "max"), fmt_num(jc["simulated_seconds_per_wall_second"], 4));
+                     us("controller_ns_max", "median"), fmt_num(jc["simulated_seconds_per_wall_second"], 4));
   }
-  s += fmt::format("\nCampaign wall time {:.1f} s with {} worker threads.\n", c.timing.value("wall_seconds", 0.0),
+  s += fmt::format("\nMedians over the runs of each controller; wall-clock times include OS preemption on a "
+                   "busy machine (see bench/ for clean per-cycle timings). Campaign wall time {:.1f} s with {} worker threads.\n", c.timing.value("wall_seconds", 0.0),
                    c.timing.value("jobs", 0));
   return s;
 }
