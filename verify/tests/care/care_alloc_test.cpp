@@ -12,6 +12,12 @@
 // LAPACK (dgees, dtrevc, dtrsna, dgeev) is called with the solver's own workspace, which
 // the constructor sizes by a workspace query.
 
+// The replacement operator delete below frees what the replacement operator new got from
+// malloc; GCC's -Wmismatched-new-delete cannot see that pairing.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
+
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
