@@ -1,0 +1,20 @@
+# Per-control-cycle benchmarks (RLV at three ascent states) and the scaling family
+# (random systems, n = 4..64). Each binary carries the allocation counter (malloc-level
+# interposition, alloc_counter.cpp) and the peak-throughput kernels (peak_flops.cpp).
+foreach(_bench IN ITEMS cycle scaling)
+  if(_bench STREQUAL "cycle")
+    set(_src rlv_cycle_bench.cpp)
+  else()
+    set(_src scaling_bench.cpp)
+  endif()
+  add_executable(thetad_bench_${_bench} ${_src} alloc_counter.cpp peak_flops.cpp)
+  target_link_libraries(thetad_bench_${_bench} PRIVATE thetad::reference benchmark::benchmark)
+  thetad_configure_target(thetad_bench_${_bench})
+  if(THETAD_BUILD_VERIFY)
+    # CI smoke: every benchmark runs (at least one iteration) so none can rot; no timing
+    # is asserted.
+    add_test(NAME bench_smoke_${_bench}
+      COMMAND thetad_bench_${_bench} --benchmark_min_time=0.00001)
+    set_tests_properties(bench_smoke_${_bench} PROPERTIES LABELS bench-smoke TIMEOUT 600)
+  endif()
+endforeach()
