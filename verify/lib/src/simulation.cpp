@@ -130,6 +130,23 @@ Eigen::Vector3d wind_at(const std::vector<Wind>& winds, double t, double h, doub
   return w;
 }
 
+double wrap_pi(double a) { return std::remainder(a, 2.0 * kPi); }
+
+/// A 3-2-1 attitude has two Euler triples, (phi, theta, psi) and
+/// (phi + pi, pi - theta, psi + pi). asin() returns |theta| <= 90 deg, so a vehicle
+/// pitched a hair past vertical reads (180, 89.99, 180) instead of (0, 90.01, 0).
+/// The navigation output is made continuous the way a flight navigation system
+/// unwraps it: the triple nearest the commanded attitude is reported. (Matters only
+/// within a few degrees of the vertical launch attitude; see verify/README or the
+/// sim tests.)
+Eigen::Vector3d euler_branch_nearest(const Eigen::Vector3d& e, const Eigen::Vector3d& ref) {
+  const Eigen::Vector3d alt(wrap_pi(e[0] + kPi), kPi - e[1], wrap_pi(e[2] + kPi));
+  auto dist = [&](const Eigen::Vector3d& x) {
+    return std::abs(wrap_pi(x[0] - ref[0])) + std::abs(x[1] - ref[1]) + std::abs(wrap_pi(x[2] - ref[2]));
+  };
+  return dist(alt) < dist(e) ? alt : e;
+}
+
 double round9(double v) {
   if (!std::isfinite(v)) return v;
   return std::stod(fmt::format("{:.9g}", v));
@@ -252,7 +269,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
         for (int i = 0; i < 3; ++i) rate_noise[i] = noise.normal() * sc.sensors.rate_noise_deg_s * kDeg;
       }
       const Eigen::Quaterniond q_sensed = body.q * small_rotation(att_bias + att_noise);
-      sensed_euler = euler_321(q_sensed);
+      sensed_euler = euler_branch_nearest(euler_321(q_sensed), euler_cmd);
       ControllerInput in;
       in.t = t;
       in.dt = dt_ctrl;
