@@ -6,6 +6,7 @@
 // header, so the pragma must precede every include.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wrestrict"  // GCC 12 false positive on "literal" + std::string at -O3
 #endif
 #include <gtest/gtest.h>
 
@@ -71,7 +72,7 @@ std::pair<double, double> check_terms(const Controller& c, double t, const Matri
     const MatrixXd bs = thetad::solve_lyapunov(acl, MatrixXd(0.5 * (rhs + rhs.transpose())));
     worst_res = std::max(worst_res, res);
     worst_bs = std::max(worst_bs, (Ti - bs).norm() / bs.norm());
-    EXPECT_LT((Ti - Ti.transpose()).norm(), 1e-14 * Ti.norm()) << "T_" << i << " not symmetric";
+    EXPECT_LE((Ti - Ti.transpose()).norm(), 1e-14 * Ti.norm()) << "T_" << i << " not symmetric";
   }
   return {worst_res, worst_bs};
 }

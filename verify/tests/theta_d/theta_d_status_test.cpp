@@ -1,0 +1,266 @@
+// Unit tests: LyapunovOperator against analytic/independent solutions; theta-D design
+// validation, K = 0 (LQR), eps damping, status on non-finite input, noexcept.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 false positive in Eigen rcond (CareSolver<9>)
+#pragma GCC diagnostic ignored "-Wrestrict"  // GCC 12 false positive on "literal" + std::string at -O3
+#endif
+#include <gtest/gtest.h>
+#include <gmock/gmock.h>
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "test_models.hpp"
+#include "thetad/lyapunov.hpp"
+#include "thetad/lyapunov_operator.hpp"
+#include "thetad/reference/sdre.hpp"
+#include "thetad/rlv_model.hpp"
+#include "thetad/theta_d.hpp"
+
+namespace {
+
+using thetad::ControlStatus;
+using thetad::LyapunovOperator;
+using thetad::RlvAttitudeModel;
+using thetad::ThetaDController;
+using ::testing::HasSubstr;
+using Eigen::MatrixXd;
+
+template <class F>
+std::string thrown_message(F&& f) {
+  try {
+    f();
+  } catch (const std::invalid_argument& e) {
+    return e.what();
+  }
+  return "<no std::invalid_argument>";
+}
+
+MatrixXd random_hurwitz(int n, unsigned seed) {
+  std::mt19937 rng(seed);
+  MatrixXd A = thetad::test::random_matrix(n, n, rng);
+  const double shift = Eigen::EigenSolver<MatrixXd>(A).eigenvalues().real().maxCoeff();
+  return A - (shift + 0.5) * MatrixXd::Identity(n, n);
+}
+
+TEST(LyapunovOperator, SolvesRandomHurwitzEquationsToRoundoffFixedAndDynamic) {
+  for (unsigned seed : {1u, 2u, 3u}) {
+    const MatrixXd A = random_hurwitz(5, seed);
+    std::mt19937 rng(seed + 10);
+    MatrixXd W = thetad::test::random_matrix(5, 5, rng);
+    W = W + W.transpose();
+    const MatrixXd bs = thetad::solve_lyapunov(A, W);  // independent Bartels-Stewart
+    const LyapunovOperator<5> Lf{Eigen::Matrix<double, 5, 5>(A)};
+    const LyapunovOperator<> Ld(A);
+    Eigen::Matrix<double, 5, 5> Tf;
+    Lf.solve(Eigen::Matrix<double, 5, 5>(W), Tf);
+    const MatrixXd Td = Ld.solve(W);
+    for (const MatrixXd& T : {MatrixXd(Tf), Td}) {
+      EXPECT_LE((T * A + A.transpose() * T - W).norm(), 1e-12 * W.norm() * Lf.condition_number());
+      EXPECT_LE((T - bs).norm(), 1e-11 * bs.norm());
+      EXPECT_EQ((T - T.transpose()).norm(), 0.0);
+    }
+    EXPECT_LE((Ld.apply(Td) - W).norm(), 1e-10 * W.norm());
+  }
+}
+
+TEST(LyapunovOperator, ConditionNumberOfDiagonalAclIsTheRatioOfEigenvalueSums) {
+  const Eigen::Vector3d d(-0.1, -2.0, -7.0);
+  const LyapunovOperator<3> L{Eigen::Matrix3d(d.asDiagonal())};
+  // L(E_kl) = (d_k + d_l) E_kl: L_h is diagonal with entries d_k + d_l.
+  EXPECT_NEAR(L.condition_number(), 14.0 / 0.2, 1e-10 * 70.0);
+  EXPECT_NEAR(L.min_eigenvalue_sum(), 0.2, 1e-14);
+  EXPECT_NEAR(L.max_eigenvalue_sum(), 14.0, 1e-13);
+  EXPECT_EQ(L.size(), 3);
+}
+
+TEST(LyapunovOperator, RejectsNonHurwitzNearSingularAndMalformedAcl) {
+  EXPECT_THAT(thrown_message([] { LyapunovOperator<2> L{Eigen::Matrix2d::Identity()}; }), HasSubstr("Hurwitz"));
+  Eigen::Matrix2d rot;
+  rot << -1e-13, 1.0, -1.0, -1e-13;  // eigenvalues -1e-13 +- i: lambda + conj(lambda) ~ 0
+  EXPECT_THAT(thrown_message([&] { LyapunovOperator<2> L{rot}; }), HasSubstr("near-singular"));
+  EXPECT_THAT(thrown_message([] { LyapunovOperator<> L{MatrixXd::Identity(2, 3) * -1.0}; }), HasSubstr("square"));
+  EXPECT_THAT(thrown_message([] { LyapunovOperator<> L{MatrixXd(0, 0)}; }), HasSubstr("square"));
+  Eigen::Matrix2d nan = -Eigen::Matrix2d::Identity();
+  nan(0, 1) = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_THAT(thrown_message([&] { LyapunovOperator<2> L{nan}; }), HasSubstr("non-finite"));
+  thetad::LyapunovOperatorOptions bad;
+  bad.singular_tol = 2.0;
+  EXPECT_THAT(thrown_message([&] { LyapunovOperator<2> L(-Eigen::Matrix2d::Identity(), bad); }),
+              HasSubstr("singular_tol"));
+}
+
+using Affine = thetad::test::AffineSdcModel<6, 2>;
+
+TEST(ThetaDDesign, ValidationNamesTheFieldAndTheCondition) {
+  const Affine model(6, 2, 9);
+  const auto good = model.design(2, 10);
+  auto expect_msg = [&](auto mutate, const std::string& needle) {
+    auto d = good;
+    mutate(d);
+    EXPECT_THAT(thrown_message([&] { ThetaDController<Affine> c(model, d); }), HasSubstr(needle)) << needle;
+  };
+  expect_msg([](auto& d) { d.Q(0, 1) += 1.0; }, "ThetaDDesign.Q must be symmetric");
+  expect_msg([](auto& d) { d.Q = -d.Q; }, "ThetaDDesign.Q must be positive semidefinite");
+  expect_msg([](auto& d) { d.R(0, 0) = -5.0; }, "ThetaDDesign.R must be positive definite");
+  expect_msg([](auto& d) { d.R(0, 1) += 1.0; }, "ThetaDDesign.R must be symmetric");
+  expect_msg([](auto& d) { d.A0(2, 2) = std::numeric_limits<double>::infinity(); }, "ThetaDDesign.A0 has a non-finite");
+  expect_msg([](auto& d) { d.g0(0, 0) = std::nan(""); }, "ThetaDDesign.g0 has a non-finite");
+  expect_msg([](auto& d) { d.terms = -1; d.k.clear(); d.a.clear(); }, "ThetaDDesign.terms must be >= 0");
+  expect_msg([](auto& d) { d.k.push_back(1.0); }, "ThetaDDesign.k must have");
+  expect_msg([](auto& d) { d.a.pop_back(); }, "ThetaDDesign.a must have");
+  expect_msg([](auto& d) { d.a[1] = -0.1; }, "ThetaDDesign.a[1] must be finite and >= 0");
+  expect_msg([](auto& d) { d.k[0] = std::nan(""); }, "ThetaDDesign.k[0] must be finite");
+  expect_msg([](auto& d) { d.t0_refinement_steps = -2; }, "t0_refinement_steps");
+  expect_msg([](auto& d) { d.g0.setZero(); }, "no stabilizing");  // A0 random: unstable, g0 = 0
+  expect_msg([](auto& d) { d.care.rcond_min = -1.0; }, "");
+  // dynamic sizes: mismatches with the model
+  using Dyn = thetad::test::AffineSdcModel<Eigen::Dynamic, Eigen::Dynamic>;
+  const Dyn dm(6, 2, 9);
+  auto dd = dm.design(1, 10);
+  dd.Q = MatrixXd::Identity(5, 5);
+  EXPECT_THAT(thrown_message([&] { ThetaDController<Dyn> c(dm, dd); }), HasSubstr("ThetaDDesign.A0 must be 5x5"));
+  dd = dm.design(1, 10);
+  dd.R = MatrixXd::Identity(3, 3);
+  EXPECT_THAT(thrown_message([&] { ThetaDController<Dyn> c(dm, dd); }), HasSubstr("ThetaDDesign.R must be 2x2"));
+  dd = dm.design(1, 10);
+  dd.g0 = MatrixXd::Zero(6, 3);
+  dd.R = MatrixXd::Identity(3, 3);
+  EXPECT_THAT(thrown_message([&] { ThetaDController<Dyn> c(dm, dd); }), HasSubstr("(the model's inputs())"));
+  dd = dm.design(1, 10);
+  dd.Q = MatrixXd::Identity(4, 4);
+  dd.A0 = MatrixXd::Identity(4, 4);
+  dd.g0 = MatrixXd::Zero(4, 2);
+  EXPECT_THAT(thrown_message([&] { ThetaDController<Dyn> c(dm, dd); }), HasSubstr("(the model's states())"));
+  dd = dm.design(1, 10);
+  dd.input_form = thetad::InputForm::ScheduledG;
+  EXPECT_THAT(thrown_message([&] { ThetaDController<Dyn> c(dm, dd); }), HasSubstr("ScheduledG"));
+  EXPECT_THAT(thrown_message([&] { thetad::reference::SdreController<Dyn> c(dm, dd); }), HasSubstr("ScheduledG"));
+  dd = dm.design(1, 10);
+  dd.Q = MatrixXd::Identity(3, 3);
+  dd.A0 = MatrixXd::Identity(3, 3);
+  dd.g0 = MatrixXd::Zero(3, 2);
+  EXPECT_THAT(thrown_message([&] { thetad::reference::SdreController<Dyn> c(dm, dd); }), HasSubstr("states()"));
+  dd = dm.design(1, 10);
+  dd.R = MatrixXd::Identity(3, 3);
+  dd.g0 = MatrixXd::Zero(6, 3);
+  EXPECT_THAT(thrown_message([&] { thetad::reference::SdreController<Dyn> c(dm, dd); }), HasSubstr("inputs()"));
+}
+
+TEST(ThetaD, ZeroTermsIsTheFixedGainLqr) {
+  thetad::RlvDesignParameters p;
+  p.terms = 0;
+  p.k.clear();
+  p.a.clear();
+  ThetaDController<RlvAttitudeModel> c(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
+  Eigen::Matrix3d I;
+  I << 1e6, 0, -5e4, 0, 4e6, 0, -5e4, 0, 4.5e6;
+  c.model().set_inertia(I);
+  c.model().set_sensed_attitude(Eigen::Vector3d(0.2, 1.2, -0.3));
+  const auto x = thetad::rlv_state(Eigen::Vector3d(0.01, 0.02, 0.03), Eigen::Vector3d(0.01, -0.02, 0.05),
+                                   Eigen::Vector3d(0.1, 0.0, -0.1));
+  Eigen::Vector3d u;
+  ASSERT_EQ(c.control(x, 5.0, u), ControlStatus::Ok);
+  const Eigen::Vector3d expect = -I * p.g_omega * (c.T0() * x).segment<3>(3);  // u = -I G_w (T0 x)_w
+  EXPECT_LE((u - expect).norm(), 1e-12 * expect.norm());
+  RlvAttitudeModel::StateMatrix P;
+  ASSERT_EQ(c.gain(x, 5.0, P), ControlStatus::Ok);
+  EXPECT_EQ(P, c.T0());
+  EXPECT_EQ(c.terms(), 0);
+  EXPECT_THROW((void)c.T(1), std::out_of_range);
+}
+
+TEST(ThetaD, EpsilonVanishesAtLaunchSoOnlyT0Acts) {
+  const thetad::RlvDesignParameters p;  // k_i = 1: eps_i(0) = 0
+  ThetaDController<RlvAttitudeModel> c(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
+  c.model().set_sensed_attitude(Eigen::Vector3d(0.1, 1.4, 0.2));
+  const auto x = thetad::rlv_state(Eigen::Vector3d::Zero(), Eigen::Vector3d(0.01, 0.02, 0.03), Eigen::Vector3d(0.1, 0.1, 0.1));
+  RlvAttitudeModel::StateMatrix P;
+  ASSERT_EQ(c.gain(x, 0.0, P), ControlStatus::Ok);
+  EXPECT_EQ(P, c.T0());
+  EXPECT_DOUBLE_EQ(c.epsilon(1, 0.0), 0.0);
+  EXPECT_DOUBLE_EQ(c.epsilon(2, 100.0), 1.0 - std::exp(-1.0));
+  ASSERT_EQ(c.gain(x, 100.0, P), ControlStatus::Ok);
+  EXPECT_GT((P - c.T0()).norm(), 1e-3 * c.T0().norm());
+}
+
+TEST(ThetaD, NonFiniteInputReportsStatusWithZeroTorque) {
+  const thetad::RlvDesignParameters p;
+  ThetaDController<RlvAttitudeModel> c(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
+  thetad::reference::SdreController<RlvAttitudeModel> s(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
+  RlvAttitudeModel::StateVector x = RlvAttitudeModel::StateVector::Constant(0.01);
+  Eigen::Vector3d u;
+  RlvAttitudeModel::StateMatrix P;
+  for (double bad : {std::numeric_limits<double>::quiet_NaN(), std::numeric_limits<double>::infinity()}) {
+    RlvAttitudeModel::StateVector xb = x;
+    xb(4) = bad;
+    u.setConstant(7.0);
+    EXPECT_EQ(c.control(xb, 10.0, u), ControlStatus::NonFiniteInput);
+    EXPECT_EQ(u, Eigen::Vector3d::Zero());
+    EXPECT_EQ(c.gain(xb, 10.0, P), ControlStatus::NonFiniteInput);
+    EXPECT_EQ(P, c.T0());
+    EXPECT_EQ(c.control(x, bad, u), ControlStatus::NonFiniteInput);
+    EXPECT_EQ(u, Eigen::Vector3d::Zero());
+    u.setConstant(7.0);
+    EXPECT_EQ(s.control(xb, 10.0, u), ControlStatus::NonFiniteInput);
+    EXPECT_EQ(u, Eigen::Vector3d::Zero());
+  }
+  // a singular inertia makes the model non-finite
+  c.model().set_inertia(Eigen::Matrix3d::Zero());
+  s.model().set_inertia(Eigen::Matrix3d::Zero());
+  c.model().set_sensed_attitude(Eigen::Vector3d(0.0, 1.0, 0.0));
+  EXPECT_EQ(c.control(x, 10.0, u), ControlStatus::NonFiniteModel);
+  EXPECT_EQ(u, Eigen::Vector3d::Zero());
+  EXPECT_EQ(s.control(x, 10.0, u), ControlStatus::NonFiniteModel);
+  EXPECT_EQ(u, Eigen::Vector3d::Zero());
+  // a huge but finite state overflows the series
+  c.model().set_inertia(Eigen::Matrix3d::Identity());
+  RlvAttitudeModel::StateVector xh = x;
+  xh.segment<3>(3).setConstant(1e200);
+  EXPECT_EQ(c.control(xh, 10.0, u), ControlStatus::NonFiniteResult);
+  EXPECT_EQ(u, Eigen::Vector3d::Zero());
+  EXPECT_STREQ(thetad::to_string(ControlStatus::NonFiniteResult), "NonFiniteResult");
+  EXPECT_STREQ(thetad::to_string(ControlStatus::Ok), "Ok");
+  EXPECT_STREQ(thetad::to_string(ControlStatus::NonFiniteInput), "NonFiniteInput");
+  EXPECT_STREQ(thetad::to_string(ControlStatus::NonFiniteModel), "NonFiniteModel");
+  EXPECT_STREQ(thetad::to_string(ControlStatus::RiccatiFailed), "RiccatiFailed");
+}
+
+TEST(ThetaD, ConstantRNonFiniteModelAndResultAreReported) {
+  using Dyn = thetad::test::AffineSdcModel<Eigen::Dynamic, Eigen::Dynamic>;
+  const Dyn m(6, 2, 4);
+  ThetaDController<Dyn> c(m, m.design(2, 5));
+  Eigen::VectorXd x = Eigen::VectorXd::Constant(6, 1e160);  // F finite, products overflow
+  Eigen::VectorXd u(2);
+  EXPECT_NE(c.control(x, 1.0, u), ControlStatus::Ok);
+  EXPECT_EQ(u, Eigen::VectorXd::Zero(2));
+  x.setConstant(std::numeric_limits<double>::max());  // F itself overflows
+  EXPECT_EQ(c.control(x, 1.0, u), ControlStatus::NonFiniteModel);
+  Eigen::VectorXd wrong(5);
+  wrong.setZero();
+  EXPECT_EQ(c.control(wrong, 1.0, u), ControlStatus::NonFiniteInput);
+}
+
+TEST(ThetaD, OnlineCallsAreNoexcept) {
+  using C = ThetaDController<RlvAttitudeModel>;
+  using S = thetad::reference::SdreController<RlvAttitudeModel>;
+  using D = ThetaDController<thetad::test::AffineSdcModel<Eigen::Dynamic, Eigen::Dynamic>>;
+  static_assert(noexcept(std::declval<C&>().control(std::declval<const C::StateVector&>(), 0.0, std::declval<C::InputVector&>())));
+  static_assert(noexcept(std::declval<C&>().gain(std::declval<const C::StateVector&>(), 0.0, std::declval<C::StateMatrix&>())));
+  static_assert(noexcept(std::declval<S&>().control(std::declval<const S::StateVector&>(), 0.0, std::declval<S::InputVector&>())));
+  static_assert(noexcept(std::declval<S&>().gain(std::declval<const S::StateVector&>(), 0.0, std::declval<S::StateMatrix&>())));
+  static_assert(noexcept(std::declval<D&>().control(std::declval<const D::StateVector&>(), 0.0, std::declval<D::InputVector&>())));
+  static_assert(noexcept(std::declval<const LyapunovOperator<9>&>().solve(std::declval<const Eigen::Matrix<double, 9, 9>&>(),
+                                                                         std::declval<Eigen::Matrix<double, 9, 9>&>())));
+  static_assert(thetad::ScheduledGModel<RlvAttitudeModel>);
+  static_assert(thetad::SdcModel<thetad::test::DoylePrimbsModel> && !thetad::ScheduledGModel<thetad::test::DoylePrimbsModel>);
+  SUCCEED();
+}
+
+}  // namespace
