@@ -1,0 +1,196 @@
+// Runs the built `thetad` binary: `thetad design FILE [--json]` and `thetad gain FILE ...`.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wrestrict"  // GCC 12 false positive on "literal" + std::string at -O3
+#endif
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+#include <toml++/toml.h>
+
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Run {
+  int code = -1;
+  std::string out, err;
+};
+
+fs::path scratch_dir() {
+  const fs::path d = fs::temp_directory_path() / ("thetad_cli_design_" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+Run run(const std::string& args) {
+  const fs::path d = scratch_dir();
+  const std::string cmd = std::string(THETAD_BIN) + " " + args + " > " + (d / "out").string() + " 2> " + (d / "err").string();
+  const int st = std::system(cmd.c_str());
+  Run r;
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.out = slurp(d / "out");
+  r.err = slurp(d / "err");
+  return r;
+}
+
+std::string design_path() { return (fs::path(THETAD_SOURCE_DIR) / "data" / "designs" / "rlv_ascent.toml").string(); }
+
+fs::path write_temp(const std::string& name, const std::string& text) {
+  const fs::path p = scratch_dir() / name;
+  std::ofstream(p) << text;
+  return p;
+}
+
+TEST(CliDesign, JsonT0MatchesThePapersPrintedTable) {
+  const Run r = run("design " + design_path() + " --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  const toml::table pub = toml::parse_file((fs::path(THETAD_SOURCE_DIR) / "data" / "published" / "drake2004_T0.toml").string());
+  const toml::array& rows = *pub["T0"]["rows"].as_array();
+  ASSERT_EQ(j["T0"].size(), 9u);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < 9; ++i) {
+    ASSERT_EQ(j["T0"][i].size(), 9u);
+    for (std::size_t k = 0; k < 9; ++k) {
+      const double p = rows[i].as_array()->at(k).value<double>().value();
+      const double pt = rows[k].as_array()->at(i).value<double>().value();
+      const double t = j["T0"][i][k].get<double>();
+      if (std::abs(p) < 1.0) continue;
+      const double rel = std::min(std::abs(t - p) / std::abs(p), std::abs(t - pt) / std::abs(pt));  // (1,4)/(4,1) print
+      worst = std::max(worst, rel);
+    }
+  }
+  EXPECT_LE(worst, 5e-3);
+  for (const char* key : {"closed_loop_eigenvalues", "lyapunov_operator", "parameters", "care", "A0", "G0"})
+    EXPECT_TRUE(j.contains(key)) << key;
+  for (const auto& ev : j["closed_loop_eigenvalues"]) EXPECT_LT(ev["re"].get<double>(), 0.0);
+  EXPECT_GE(j["lyapunov_operator"]["condition_number"].get<double>(), 1.0);
+  EXPECT_EQ(j["parameters"]["terms"].get<int>(), 2);
+}
+
+TEST(CliDesign, TextReportShowsT0EigenvaluesAndConditioning) {
+  const Run r = run("design " + design_path());
+  ASSERT_EQ(r.code, 0) << r.err;
+  for (const char* needle : {"T0 (Eq. 11)", "eig(Acl)", "cond_2", "pitch guard", "terms K = 2"})
+    EXPECT_NE(r.out.find(needle), std::string::npos) << needle;
+}
+
+std::string good_design_text() { return slurp(design_path()); }
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  EXPECT_NE(pos, std::string::npos) << from;
+  if (pos != std::string::npos) s.replace(pos, from.size(), to);
+  return s;
+}
+
+TEST(CliDesign, BadFilesExitTwoWithFileLineColumnAndWriteNothing) {
+  struct Case {
+    std::string name, text, needle;
+  };
+  const std::string g = good_design_text();
+  const Case cases[] = {
+      {"syntax.toml", replace(g, "terms = 2", "terms = = 2"), "syntax.toml:"},
+      {"unknown_key.toml", replace(g, "pitch_deg = 88.0", "pitch_deg = 88.0\nyaw_deg = 1.0"), "guard.yaw_deg"},
+      {"unknown_table.toml", g + "\n[extra]\nx = 1\n", "extra"},
+      {"wrong_type.toml", replace(g, "terms = 2", "terms = \"two\""), "series.terms"},
+      {"k_length.toml", replace(g, "k = [1.0, 1.0]", "k = [1.0]"), "series.k"},
+      {"not_pd.toml", replace(g, "[1.0e-2, 0.0, -5.3e-5]", "[-1.0e-2, 0.0, -5.3e-5]"), "g_omega"},
+      {"missing.toml", replace(g, "theta_deg = 85.0", ""), "x0.theta_deg"},
+      {"guard.toml", replace(g, "pitch_deg = 88.0", "pitch_deg = 80.0"), "pitch_guard"},
+  };
+  for (const auto& c : cases) {
+    const fs::path p = write_temp(c.name, c.text);
+    const Run r = run("design " + p.string() + " --json");
+    EXPECT_EQ(r.code, 2) << c.name << ": " << r.err;
+    EXPECT_TRUE(r.out.empty()) << c.name;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.name << ": " << r.err;
+    // file:line:column prefix
+    const std::string prefix = p.string() + ":";
+    ASSERT_NE(r.err.find(prefix), std::string::npos) << r.err;
+    const std::string rest = r.err.substr(r.err.find(prefix) + prefix.size());
+    int line = 0, col = 0;
+    EXPECT_EQ(std::sscanf(rest.c_str(), "%d:%d:", &line, &col), 2) << c.name << ": " << r.err;
+    EXPECT_GT(line, 0) << c.name;
+    EXPECT_GT(col, 0) << c.name;
+  }
+  const Run r = run("design /nonexistent/design.toml");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_TRUE(r.out.empty());
+}
+
+TEST(CliGain, JsonGivesThetaDAndSdreGainsAndTorques) {
+  const Run r = run("gain " + design_path() +
+                    " --time 60 --attitude-deg 1,80,2 --command-deg 0,81,0 --rates-deg-s 0.5,-0.3,0.2 "
+                    "--integral-error 0.01,0,-0.01 --inertia 1.2e6,4.8e6,5.3e6,6e4 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  for (const char* key : {"P_theta_d", "P_sdre", "u_theta_d", "u_sdre", "x"}) ASSERT_TRUE(j.contains(key)) << key;
+  EXPECT_EQ(j["status_theta_d"], "Ok");
+  EXPECT_EQ(j["status_sdre"], "Ok");
+  ASSERT_EQ(j["P_theta_d"].size(), 9u);
+  ASSERT_EQ(j["u_sdre"].size(), 3u);
+  // u = -I G_w (P x)_omega for both, from the printed numbers (G_w of the design file)
+  const double I[3][3] = {{1.2e6, 0, -6e4}, {0, 4.8e6, 0}, {-6e4, 0, 5.3e6}};
+  const double Gw[3][3] = {{1e-2, 0, -5.3e-5}, {0, 1e-3, 0}, {-5.3e-5, 0, 1e-4}};
+  for (const char* which : {"theta_d", "sdre"}) {
+    const auto& P = j[std::string("P_") + which];
+    const auto& u = j[std::string("u_") + which];
+    double lam[3] = {0, 0, 0}, v[3] = {0, 0, 0};
+    for (int r3 = 0; r3 < 3; ++r3)
+      for (int c = 0; c < 9; ++c) lam[r3] += P[3 + r3][c].get<double>() * j["x"][c].get<double>();
+    for (int a = 0; a < 3; ++a)
+      for (int b = 0; b < 3; ++b) v[a] += Gw[a][b] * lam[b];
+    for (int a = 0; a < 3; ++a) {
+      double ua = 0;
+      for (int b = 0; b < 3; ++b) ua -= I[a][b] * v[b];
+      EXPECT_NEAR(u[a].get<double>(), ua, 1e-9 * std::abs(ua) + 1e-9) << which << " u[" << a << "]";
+    }
+  }
+  // theta-D (eps ~ 0.45 at t = 60 s) is nearer the SDRE than T0 alone
+  EXPECT_LT(j["relative_difference_P"].get<double>(), 1.0);
+}
+
+TEST(CliGain, AtTheExpansionPointAndLaunchTimeBothGainsAreT0) {
+  const Run d = run("design " + design_path() + " --json");
+  const Run r = run("gain " + design_path() + " --time 0 --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto jd = nlohmann::json::parse(d.out);
+  const auto j = nlohmann::json::parse(r.out);
+  double num = 0, den = 0;
+  for (std::size_t i = 0; i < 9; ++i)
+    for (std::size_t k = 0; k < 9; ++k) {
+      const double t0 = jd["T0"][i][k].get<double>();
+      EXPECT_EQ(j["P_theta_d"][i][k].get<double>(), t0);  // eps_i(0) = 0
+      num += std::pow(j["P_sdre"][i][k].get<double>() - t0, 2);
+      den += t0 * t0;
+    }
+  EXPECT_LE(std::sqrt(num / den), 1e-9);  // F(x0) = A0: SDRE solves the same CARE
+}
+
+TEST(CliGain, BadOptionsOrFilesExitTwo) {
+  EXPECT_EQ(run("gain " + design_path() + " --time 1 --attitude-deg 1,2").code, 2);
+  EXPECT_EQ(run("gain " + design_path()).code, 2);  // --time is required
+  const Run r = run("gain " + design_path() + " --time 1 --inertia 1,1,-1,0");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("--inertia"), std::string::npos);
+  EXPECT_EQ(run("gain /nonexistent.toml --time 1").code, 2);
+}
+
+}  // namespace

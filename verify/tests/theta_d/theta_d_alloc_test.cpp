@@ -1,0 +1,114 @@
+// The online path allocates nothing: global operator new is counted across 1e4 control
+// cycles of theta-D (RLV, fixed size; random 6-state model, fixed and dynamic size), the
+// LQR (K = 0) and the fixed-size SDRE reference.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 false positive in Eigen rcond (CareSolver<9>)
+#pragma GCC diagnostic ignored "-Wrestrict"  // GCC 12 false positive on "literal" + std::string at -O3
+#endif
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "test_models.hpp"
+#include "thetad/reference/sdre.hpp"
+#include "thetad/rlv_model.hpp"
+#include "thetad/theta_d.hpp"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new[](std::size_t size) {
+  ++g_allocations;
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+
+using thetad::ControlStatus;
+using thetad::RlvAttitudeModel;
+constexpr int kCycles = 10000;
+
+template <class Controller, class X>
+long allocations_over_cycles(Controller& c, const X& x0, bool rlv) {
+  typename Controller::InputVector u(c.model().inputs());
+  typename Controller::StateMatrix P(c.model().states(), c.model().states());
+  X x = x0;
+  int ok = 0;
+  const long before = g_allocations.load();
+  for (int k = 0; k < kCycles; ++k) {
+    const double t = 0.02 * k;
+    if constexpr (std::is_same_v<typename Controller::StateVector, RlvAttitudeModel::StateVector>) {
+      if (rlv) {
+        c.model().set_inertia(Eigen::Vector3d(1e6 + k, 4e6, 4.5e6).asDiagonal());
+        c.model().set_sensed_attitude(Eigen::Vector3d(0.01, 1.45 - 1e-5 * k, -0.02));
+      }
+    }
+    x(0) = 1e-3 * std::sin(1e-3 * k);
+    ok += c.control(x, t, u) == ControlStatus::Ok;
+    ok += c.gain(x, t, P) == ControlStatus::Ok;
+  }
+  const long count = g_allocations.load() - before;
+  EXPECT_EQ(ok, 2 * kCycles);
+  return count;
+}
+
+RlvAttitudeModel::StateVector rlv_x() {
+  return thetad::rlv_state(Eigen::Vector3d(0.01, 0.0, -0.01), Eigen::Vector3d(0.01, 0.02, -0.01),
+                           Eigen::Vector3d(0.02, -0.01, 0.01));
+}
+
+TEST(ThetaDOnline, RlvControlAndGainAllocateNothingOver10000Cycles) {
+  const thetad::RlvDesignParameters p;
+  thetad::ThetaDController<RlvAttitudeModel> c(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
+  EXPECT_EQ(allocations_over_cycles(c, rlv_x(), true), 0);
+}
+
+TEST(ThetaDOnline, RlvLqrAllocatesNothingOver10000Cycles) {
+  thetad::RlvDesignParameters p;
+  p.terms = 0;
+  p.k.clear();
+  p.a.clear();
+  thetad::ThetaDController<RlvAttitudeModel> c(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
+  EXPECT_EQ(allocations_over_cycles(c, rlv_x(), true), 0);
+}
+
+TEST(ThetaDOnline, StateDependentBFixedAndDynamicSizesAllocateNothingOver10000Cycles) {
+  using Fixed = thetad::test::AffineSdcModel<6, 2>;
+  using Dyn = thetad::test::AffineSdcModel<Eigen::Dynamic, Eigen::Dynamic>;
+  const Fixed mf(6, 2, 3);
+  const Dyn md(6, 2, 3);
+  thetad::ThetaDController<Fixed> cf(mf, mf.design(3, 4));
+  thetad::ThetaDController<Dyn> cd(md, md.design(3, 4));
+  Fixed::StateVector x = Fixed::StateVector::Constant(0.01);
+  const Eigen::VectorXd xd = x;
+  EXPECT_EQ(allocations_over_cycles(cf, x, false), 0);
+  EXPECT_EQ(allocations_over_cycles(cd, xd, false), 0);
+}
+
+TEST(SdreOnline, RlvControlAndGainAllocateNothingOver10000Cycles) {
+  const thetad::RlvDesignParameters p;
+  thetad::reference::SdreController<RlvAttitudeModel> c(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
+  EXPECT_EQ(allocations_over_cycles(c, rlv_x(), true), 0);
+}
+
+TEST(ThetaDOnline, CounterSeesHeapAllocations) {  // the instrument works
+  const long before = g_allocations.load();
+  auto* v = new std::vector<double>(100);
+  delete v;
+  EXPECT_GE(g_allocations.load() - before, 2);
+}
+
+}  // namespace
