@@ -13,8 +13,12 @@ foreach(_bench IN ITEMS cycle scaling)
   if(THETAD_BUILD_VERIFY)
     # CI smoke: every benchmark runs (at least one iteration) so none can rot; no timing
     # is asserted.
+    set(_extra "")
+    if(_bench STREQUAL "scaling")
+      set(_extra --sizes=4,8,16)  # n = 32, 64: minutes of offline synthesis; the report runs them
+    endif()
     add_test(NAME bench_smoke_${_bench}
-      COMMAND thetad_bench_${_bench} --benchmark_min_time=0.00001)
+      COMMAND thetad_bench_${_bench} --benchmark_min_time=0.00001 ${_extra})
     set_tests_properties(bench_smoke_${_bench} PROPERTIES LABELS bench-smoke TIMEOUT 600)
   endif()
 endforeach()

@@ -12,6 +12,7 @@
 #include <cmath>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "bench_common.hpp"
 #include "flop_model.hpp"
@@ -86,16 +87,14 @@ void run(benchmark::State& state, Controller& c, int n) {
   if (bad != 0) state.SkipWithError(("control status not Ok in " + std::to_string(bad) + " cycles").c_str());
 }
 
-void bm_theta_d(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
+void bm_theta_d(benchmark::State& state, int n) {
   const RandomSdcModel model = make_model(n);
   thetad::ThetaDController<RandomSdcModel> c(model, make_design(model, 2));
   run(state, c, n);
   thetad::bench::report_flops(state, thetad::bench::ThetaDFlopModel{n, model.m, 2, false}.cycle());
 }
 
-void bm_sdre_schur(benchmark::State& state) {
-  const int n = static_cast<int>(state.range(0));
+void bm_sdre_schur(benchmark::State& state, int n) {
   const RandomSdcModel model = make_model(n);
   thetad::reference::SdreController<RandomSdcModel> c(model, make_design(model, 2));
   run(state, c, n);
@@ -104,9 +103,28 @@ void bm_sdre_schur(benchmark::State& state) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  for (int n : {4, 8, 16, 32, 64}) {
-    benchmark::RegisterBenchmark(("scaling/theta_d_k2/" + std::to_string(n)).c_str(), bm_theta_d)->Arg(n)->UseManualTime();
-    benchmark::RegisterBenchmark(("scaling/sdre_schur/" + std::to_string(n)).c_str(), bm_sdre_schur)->Arg(n)->UseManualTime();
+  // --sizes=4,8,16 (our own flag, removed before Google Benchmark parses the rest):
+  // the CI smoke test uses small sizes; θ-D's offline synthesis at n = 64 (a 2080-square
+  // Lyapunov operator, inverted and SVD'd once) takes minutes.
+  std::vector<int> sizes{4, 8, 16, 32, 64};
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a.rfind("--sizes=", 0) == 0) {
+      sizes.clear();
+      std::size_t pos = 8;
+      while (pos < a.size()) {
+        const std::size_t next = a.find(',', pos);
+        sizes.push_back(std::stoi(a.substr(pos, next - pos)));
+        pos = next == std::string::npos ? a.size() : next + 1;
+      }
+      for (int j = i; j + 1 < argc; ++j) argv[j] = argv[j + 1];
+      --argc;
+      --i;
+    }
+  }
+  for (int n : sizes) {
+    benchmark::RegisterBenchmark(("scaling/theta_d_k2/" + std::to_string(n)).c_str(), bm_theta_d, n)->UseManualTime();
+    benchmark::RegisterBenchmark(("scaling/sdre_schur/" + std::to_string(n)).c_str(), bm_sdre_schur, n)->UseManualTime();
   }
   thetad::bench::register_peak_benchmarks();
   benchmark::Initialize(&argc, argv);
