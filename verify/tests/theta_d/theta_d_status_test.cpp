@@ -54,7 +54,7 @@ TEST(LyapunovOperator, SolvesRandomHurwitzEquationsToRoundoffFixedAndDynamic) {
     const MatrixXd A = random_hurwitz(5, seed);
     std::mt19937 rng(seed + 10);
     MatrixXd W = thetad::test::random_matrix(5, 5, rng);
-    W = W + W.transpose();
+    W = (W + W.transpose()).eval();
     const MatrixXd bs = thetad::solve_lyapunov(A, W);  // independent Bartels-Stewart
     const LyapunovOperator<5> Lf{Eigen::Matrix<double, 5, 5>(A)};
     const LyapunovOperator<> Ld(A);
