@@ -20,7 +20,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out, err;
 };
@@ -38,11 +38,11 @@ std::string slurp(const fs::path& p) {
   return s.str();
 }
 
-Run run(const std::string& args) {
+CliRun run(const std::string& args) {
   const fs::path d = scratch_dir();
   const std::string cmd = std::string(THETAD_BIN) + " " + args + " > " + (d / "out").string() + " 2> " + (d / "err").string();
   const int st = std::system(cmd.c_str());
-  Run r;
+  CliRun r;
   r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
   r.out = slurp(d / "out");
   r.err = slurp(d / "err");
@@ -58,7 +58,7 @@ fs::path write_temp(const std::string& name, const std::string& text) {
 }
 
 TEST(CliDesign, JsonT0MatchesThePapersPrintedTable) {
-  const Run r = run("design " + design_path() + " --json");
+  const CliRun r = run("design " + design_path() + " --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   const toml::table pub = toml::parse_file((fs::path(THETAD_SOURCE_DIR) / "data" / "published" / "drake2004_T0.toml").string());
@@ -85,7 +85,7 @@ TEST(CliDesign, JsonT0MatchesThePapersPrintedTable) {
 }
 
 TEST(CliDesign, TextReportShowsT0EigenvaluesAndConditioning) {
-  const Run r = run("design " + design_path());
+  const CliRun r = run("design " + design_path());
   ASSERT_EQ(r.code, 0) << r.err;
   for (const char* needle : {"T0 (Eq. 11)", "eig(Acl)", "cond_2", "pitch guard", "terms K = 2"})
     EXPECT_NE(r.out.find(needle), std::string::npos) << needle;
@@ -117,7 +117,7 @@ TEST(CliDesign, BadFilesExitTwoWithFileLineColumnAndWriteNothing) {
   };
   for (const auto& c : cases) {
     const fs::path p = write_temp(c.name, c.text);
-    const Run r = run("design " + p.string() + " --json");
+    const CliRun r = run("design " + p.string() + " --json");
     EXPECT_EQ(r.code, 2) << c.name << ": " << r.err;
     EXPECT_TRUE(r.out.empty()) << c.name;
     EXPECT_NE(r.err.find(c.needle), std::string::npos) << c.name << ": " << r.err;
@@ -130,13 +130,13 @@ TEST(CliDesign, BadFilesExitTwoWithFileLineColumnAndWriteNothing) {
     EXPECT_GT(line, 0) << c.name;
     EXPECT_GT(col, 0) << c.name;
   }
-  const Run r = run("design /nonexistent/design.toml");
+  const CliRun r = run("design /nonexistent/design.toml");
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(r.out.empty());
 }
 
 TEST(CliGain, JsonGivesThetaDAndSdreGainsAndTorques) {
-  const Run r = run("gain " + design_path() +
+  const CliRun r = run("gain " + design_path() +
                     " --time 60 --attitude-deg 1,80,2 --command-deg 0,81,0 --rates-deg-s 0.5,-0.3,0.2 "
                     "--integral-error 0.01,0,-0.01 --inertia 1.2e6,4.8e6,5.3e6,6e4 --json");
   ASSERT_EQ(r.code, 0) << r.err;
@@ -168,8 +168,8 @@ TEST(CliGain, JsonGivesThetaDAndSdreGainsAndTorques) {
 }
 
 TEST(CliGain, AtTheExpansionPointAndLaunchTimeBothGainsAreT0) {
-  const Run d = run("design " + design_path() + " --json");
-  const Run r = run("gain " + design_path() + " --time 0 --json");
+  const CliRun d = run("design " + design_path() + " --json");
+  const CliRun r = run("gain " + design_path() + " --time 0 --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const auto jd = nlohmann::json::parse(d.out);
   const auto j = nlohmann::json::parse(r.out);
@@ -187,7 +187,7 @@ TEST(CliGain, AtTheExpansionPointAndLaunchTimeBothGainsAreT0) {
 TEST(CliGain, BadOptionsOrFilesExitTwo) {
   EXPECT_EQ(run("gain " + design_path() + " --time 1 --attitude-deg 1,2").code, 2);
   EXPECT_EQ(run("gain " + design_path()).code, 2);  // --time is required
-  const Run r = run("gain " + design_path() + " --time 1 --inertia 1,1,-1,0");
+  const CliRun r = run("gain " + design_path() + " --time 1 --inertia 1,1,-1,0");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--inertia"), std::string::npos);
   EXPECT_EQ(run("gain /nonexistent.toml --time 1").code, 2);

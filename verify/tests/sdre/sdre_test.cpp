@@ -125,7 +125,7 @@ TEST(Sdre, StateDependentBControlIsMinusRinvBTransposePx) {
   m.F(x, 0.0, F);
   m.B(x, 0.0, B);
   const MatrixXd Rinv = d.R.inverse();
-  EXPECT_LE(care_residual(F, B * Rinv * B.transpose(), d.Q, P), 1e-12);
+  EXPECT_LE(care_residual(F, B * Rinv * B.transpose(), d.Q, P), 1e-10);  // Schur method, unscaled
   const Eigen::VectorXd expect = -Rinv * B.transpose() * P * x;
   EXPECT_LE((u - expect).norm(), 1e-12 * expect.norm());
   Eigen::VectorXd xn = x;

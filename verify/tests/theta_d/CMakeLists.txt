@@ -2,3 +2,8 @@
 thetad_add_gtest(theta_d_test
   SOURCES theta_d_test.cpp theta_d_status_test.cpp rlv_model_test.cpp
   LIBS thetad::core thetad::reference LABELS unit)
+# own executable: it replaces the global operator new to count allocations
+thetad_add_gtest(theta_d_alloc_test SOURCES theta_d_alloc_test.cpp LIBS thetad::core thetad::reference LABELS unit)
+# NOT YET REGISTERED (sources committed, not yet built/run on the loaded machine):
+#   paper_table_test.cpp (LIBS thetad::verify, LABELS unit)
+#   optimality_spec.cpp  (Catch2 spec; needs THETAD_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")

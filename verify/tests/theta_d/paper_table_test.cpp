@@ -56,7 +56,7 @@ TEST(ThetaDPaperTable, DesignFileReproducesPrintedT0WithinHalfPercent) {
       worst = std::max(worst, rel);
       ++checked;
     }
-  EXPECT_EQ(checked, 41);
+  EXPECT_EQ(checked, 45);
   RecordProperty("worst_relative_error", std::to_string(worst));
   std::printf("T0 vs Eq. (39): %d entries, worst relative error %.3f%%\n", checked, 100.0 * worst);
   // the asymmetric print: the computed (symmetric) value agrees with 122 to 0.1%
@@ -75,7 +75,9 @@ TEST(ThetaDPaperTable, PrintedZerosAreStructuralZerosAndThePitchYawEntryIsExcept
   const Mat9 T0 = design_file_t0();
   for (int i = 0; i < 9; ++i)
     for (int j = 0; j < 9; ++j)
-      if (P(i, j) == 0.0) EXPECT_LE(std::abs(T0(i, j)), 5e-3) << "(" << i + 1 << "," << j + 1 << ")";
+      if (P(i, j) == 0.0) {
+        EXPECT_LE(std::abs(T0(i, j)), 5e-3) << "(" << i + 1 << "," << j + 1 << ")";
+      }
   EXPECT_EQ(P(4, 5), -0.33);
   EXPECT_LE(std::abs(T0(4, 5)), 1e-9 * T0.norm());
 }
