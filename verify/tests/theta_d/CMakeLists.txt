@@ -4,6 +4,7 @@ thetad_add_gtest(theta_d_test
   LIBS thetad::core thetad::reference LABELS unit)
 # own executable: it replaces the global operator new to count allocations
 thetad_add_gtest(theta_d_alloc_test SOURCES theta_d_alloc_test.cpp LIBS thetad::core thetad::reference LABELS unit)
-# NOT YET REGISTERED (sources committed, not yet built/run on the loaded machine):
-#   paper_table_test.cpp (LIBS thetad::verify, LABELS unit)
+# the paper's table, read through the design-file loader (thetad::verify)
+thetad_add_gtest(theta_d_paper_table_test SOURCES paper_table_test.cpp LIBS thetad::verify LABELS unit)
+# NOT YET REGISTERED (source committed, not yet built/run on the loaded machine):
 #   optimality_spec.cpp  (Catch2 spec; needs THETAD_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
