@@ -6,5 +6,8 @@ thetad_add_gtest(theta_d_test
 thetad_add_gtest(theta_d_alloc_test SOURCES theta_d_alloc_test.cpp LIBS thetad::core thetad::reference LABELS unit)
 # the paper's table, read through the design-file loader (thetad::verify)
 thetad_add_gtest(theta_d_paper_table_test SOURCES paper_table_test.cpp LIBS thetad::verify LABELS unit)
-# NOT YET REGISTERED (source committed, not yet built/run on the loaded machine):
-#   optimality_spec.cpp  (Catch2 spec; needs THETAD_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+# Near-optimality against analytic optima (Doyle-Primbs oscillator, scalar cubic);
+# writes its cost-ratio table into the build tree.
+thetad_add_catch_spec(theta_d_optimality_spec SOURCES optimality_spec.cpp
+  LIBS thetad::core thetad::reference LABELS spec TIMEOUT 600)
+target_compile_definitions(theta_d_optimality_spec PRIVATE THETAD_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")

@@ -43,9 +43,11 @@ thetad::ThetaDDesign<2, 1> doyle_primbs_design(int terms) {
 }
 
 // Closed-loop cost int_0^T x2^2 + u^2 dt from x0 (RK4, dt); +inf if the loop diverges or a
-// call fails.
+// call fails. Integrates until ||x|| < 1e-9 (the cost still to come is then O(1e-18), far
+// below the tolerances used) or T: from x1 < 0 the restoring force of this oscillator is
+// only ~0.1, so the state can take well over 40 s to settle.
 template <class Law>
-double doyle_primbs_cost(Law& law, const DoylePrimbsModel::StateVector& x0, double dt = 2e-3, double T = 40.0) {
+double doyle_primbs_cost(Law& law, const DoylePrimbsModel::StateVector& x0, double dt = 2e-3, double T = 400.0) {
   using V = Eigen::Vector3d;  // [x1, x2, J]
   bool ok = true;
   auto rhs = [&](const V& z) {
@@ -60,6 +62,7 @@ double doyle_primbs_cost(Law& law, const DoylePrimbsModel::StateVector& x0, doub
     const V k1 = rhs(z), k2 = rhs(z + 0.5 * dt * k1), k3 = rhs(z + 0.5 * dt * k2), k4 = rhs(z + dt * k3);
     z += dt / 6.0 * (k1 + 2.0 * k2 + 2.0 * k3 + k4);
     if (!z.allFinite() || z.head<2>().norm() > 1e3) return std::numeric_limits<double>::infinity();
+    if (z.head<2>().norm() < 1e-9) break;
   }
   return ok ? z(2) : std::numeric_limits<double>::infinity();
 }
@@ -196,19 +199,22 @@ TEST_CASE("Scalar x' = x - x^3 + u: theta-D's P converges to SDRE's as K grows i
     // geometric convergence at the rate x^2 / sqrt(2) (checked on the last terms)
     CHECK(err[7] / err[5] < 2.0 * std::pow(x * x / std::sqrt(2.0), 2));
   }
-  // outside the radius the series diverges: the error grows with K
+  // outside the radius the series diverges: the error grows with K. The coefficients of an
+  // expansion about a square-root branch point decay like K^(-3/2) r^(-K), so just outside
+  // the radius (x = 1.3: ratio 1.2) the partial sums still improve up to K ~ 8; at x = 1.6
+  // (ratio x^2/sqrt(2) = 1.81) the growth dominates: 1.81^8 * 3^(-3/2) ~ 20 from K = 4 to 12.
   {
-    const double x = 1.3;  // x^2 = 1.69 > sqrt(2)
-    double e4 = 0, e8 = 0;
-    for (int K : {4, 8}) {
+    const double x = 1.6;  // x^2 = 2.56 > sqrt(2)
+    double e4 = 0, e12 = 0;
+    for (int K : {4, 12}) {
       ThetaDController<CubicScalarModel> td(CubicScalarModel{}, cubic_design(K));
       CubicScalarModel::StateVector xv;
       xv << x;
       CubicScalarModel::StateMatrix P;
       REQUIRE(td.gain(xv, 0.0, P) == ControlStatus::Ok);
-      (K == 4 ? e4 : e8) = std::abs(P(0, 0) - CubicScalarModel::optimal_gain(x));
+      (K == 4 ? e4 : e12) = std::abs(P(0, 0) - CubicScalarModel::optimal_gain(x));
     }
-    CHECK(e8 > e4);
+    CHECK(e12 > 10.0 * e4);
   }
 }
 
