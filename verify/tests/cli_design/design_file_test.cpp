@@ -9,6 +9,8 @@
 #include <fstream>
 #include <numbers>
 #include <sstream>
+#include <stdexcept>
+#include <string>
 
 #include "thetad/verify/design_file.hpp"
 #include "thetad/verify/simulation.hpp"
@@ -22,6 +24,14 @@ std::string good() {
   std::stringstream s;
   s << f.rdbuf();
   return s.str();
+}
+
+// Position of `s` where it starts a line: the shipped file's header comment repeats the
+// key names, and an edit must hit the key itself, not its documentation.
+std::size_t key_pos(const std::string& t, const std::string& s) {
+  const auto p = t.find("\n" + s);
+  if (p == std::string::npos) throw std::logic_error("test fixture: no line starts with " + s);
+  return p + 1;
 }
 
 TEST(DesignFile, ShippedDesignIsTheRecoveredPaperDesign) {
@@ -65,17 +75,17 @@ TEST(DesignFile, SyntaxErrorCarriesTomlPosition) {
 
 TEST(DesignFile, ZeroTermsAndOptionalTablesAreAccepted) {
   std::string t = good();
-  t.replace(t.find("terms = 2"), 9, "terms = 0");
-  t.replace(t.find("k = [1.0, 1.0]"), 14, "k = []");
-  t.replace(t.find("a = [0.01, 0.01]"), 16, "");
-  const auto care = t.find("[care]");
+  t.replace(key_pos(t, "terms = 2"), 9, "terms = 0");
+  t.replace(key_pos(t, "k = [1.0, 1.0]"), 14, "k = []");
+  t.replace(key_pos(t, "a = [0.01, 0.01]"), 16, "");
+  const auto care = key_pos(t, "[care]");
   t = t.substr(0, care);
   const tv::DesignFile f = tv::parse_design_file(t, "lqr.toml");
   EXPECT_EQ(f.parameters.terms, 0);
   EXPECT_TRUE(f.parameters.care_scaling);
   EXPECT_EQ(f.parameters.t0_refinement_steps, 2);
   std::string bad = t;
-  bad.replace(bad.find("k = []"), 6, "k = [1.0]");
+  bad.replace(key_pos(bad, "k = []"), 6, "k = [1.0]");
   EXPECT_THROW((void)tv::parse_design_file(bad, "x.toml"), tv::InputError);
 }
 
@@ -90,18 +100,18 @@ TEST(DesignFile, SemanticErrorsNameTheKey) {
     }
   };
   std::string t = good();
-  expect_error(std::string(t).replace(t.find("format = \"thetad-design\""), 24, "format = \"other\""), "design.format");
-  expect_error(std::string(t).replace(t.find("version = 1"), 11, "version = 2"), "design.version");
-  expect_error(std::string(t).replace(t.find("model = \"rlv_attitude\""), 22, "model = \"car\""), "design.model");
-  expect_error(std::string(t).replace(t.find("a = [0.01, 0.01]"), 16, "a = [0.01, -0.01]"), "series.a");
-  expect_error(std::string(t).replace(t.find("theta_deg = 85.0"), 16, "theta_deg = 89.0"), "pitch_guard");
-  expect_error(std::string(t).replace(t.find("scale = true"), 12, "scale = 1"), "care.scale");
-  expect_error(std::string(t).replace(t.find("t0_refinement_steps = 2"), 23, "t0_refinement_steps = -1"),
+  expect_error(std::string(t).replace(key_pos(t, "format = \"thetad-design\""), 24, "format = \"other\""), "design.format");
+  expect_error(std::string(t).replace(key_pos(t, "version = 1"), 11, "version = 2"), "design.version");
+  expect_error(std::string(t).replace(key_pos(t, "model = \"rlv_attitude\""), 22, "model = \"car\""), "design.model");
+  expect_error(std::string(t).replace(key_pos(t, "a = [0.01, 0.01]"), 16, "a = [0.01, -0.01]"), "series.a");
+  expect_error(std::string(t).replace(key_pos(t, "theta_deg = 85.0"), 16, "theta_deg = 89.0"), "pitch_guard");
+  expect_error(std::string(t).replace(key_pos(t, "scale = true"), 12, "scale = 1"), "care.scale");
+  expect_error(std::string(t).replace(key_pos(t, "t0_refinement_steps = 2"), 23, "t0_refinement_steps = -1"),
                "care.t0_refinement_steps");
-  expect_error(std::string(t).replace(t.find("  [0.0, 1.0e-3, 0.0],\n"), 23, ""), "g_omega");
-  expect_error(std::string(t).replace(t.find("  [0.0, 1.0e-3, 0.0],"), 22, "  7.0,"), "g_omega");
-  expect_error(std::string(t).replace(t.find("q_diag = [150.0"), 15, "q_diag = [-150.0"), "weights.q_diag");
-  expect_error(std::string(t).replace(t.find("terms = 2"), 9, "terms = 0"), "series.k");
+  expect_error(std::string(t).replace(key_pos(t, "  [0.0, 1.0e-3, 0.0],\n"), 23, ""), "g_omega");
+  expect_error(std::string(t).replace(key_pos(t, "  [0.0, 1.0e-3, 0.0],"), 22, "  7.0,"), "g_omega");
+  expect_error(std::string(t).replace(key_pos(t, "q_diag = [150.0"), 15, "q_diag = [-150.0"), "weights.q_diag");
+  expect_error(std::string(t).replace(key_pos(t, "terms = 2"), 9, "terms = 0"), "series.k");
 }
 
 }  // namespace
