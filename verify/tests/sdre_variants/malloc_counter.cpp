@@ -14,7 +14,10 @@ std::uint64_t malloc_count() noexcept { return g_allocations.load(std::memory_or
 }  // namespace thetad::test
 
 #if defined(__SANITIZE_ADDRESS__)
-#include <sanitizer/allocator_interface.h>
+// Declared here rather than via <sanitizer/allocator_interface.h>, which Debian's GCC 12
+// does not ship; the ASan runtime exports this hook installer (compiler-rt interface).
+extern "C" int __sanitizer_install_malloc_and_free_hooks(void (*malloc_hook)(const volatile void*, std::size_t),
+                                                         void (*free_hook)(const volatile void*));
 namespace {
 void on_malloc(const volatile void*, std::size_t) { bump(); }
 void on_free(const volatile void*) {}
