@@ -387,6 +387,8 @@ TEST(SdreVariants, DynamicSolversReportSizeMismatch) {
   EXPECT_THROW(thetad::reference::NewtonKleinmanSolver<>(0), std::invalid_argument);
   EXPECT_THROW(BartelsStewartSolver<>(0), std::invalid_argument);
   EXPECT_THROW(BartelsStewartSolver<2>(3), std::invalid_argument);
+  EXPECT_THROW(thetad::reference::SignCareSolver<2>(3), std::invalid_argument);
+  EXPECT_THROW(thetad::reference::NewtonKleinmanSolver<2>(3), std::invalid_argument);
 }
 
 }  // namespace

@@ -5,7 +5,7 @@ thetad_add_gtest(theta_d_test
 # own executable: it replaces the global operator new to count allocations
 thetad_add_gtest(theta_d_alloc_test SOURCES theta_d_alloc_test.cpp LIBS thetad::core thetad::reference LABELS unit)
 # the paper's table, read through the design-file loader (thetad::verify)
-thetad_add_gtest(theta_d_paper_table_test SOURCES paper_table_test.cpp LIBS thetad::verify LABELS unit)
+thetad_add_gtest(theta_d_paper_table_test SOURCES paper_table_test.cpp LIBS thetad::verify LABELS data)
 # Near-optimality against analytic optima (Doyle-Primbs oscillator, scalar cubic);
 # writes its cost-ratio table into the build tree.
 thetad_add_catch_spec(theta_d_optimality_spec SOURCES optimality_spec.cpp

@@ -43,10 +43,10 @@ class BartelsStewartSolver {
 
   /// n: size (must equal N when N is fixed; >= 1).
   /// @throws std::invalid_argument on a bad n.
-  explicit BartelsStewartSolver(Eigen::Index n = (N == Eigen::Dynamic ? 1 : N)) : n_(n), schur_(n) {
-    if (n < 1 || (N != Eigen::Dynamic && n != N))
-      throw std::invalid_argument("BartelsStewartSolver: n must be >= 1 and equal the fixed size N, got " +
-                                  std::to_string(n));
+  // The size is checked before any member is sized: a fixed-size Eigen member given a wrong
+  // size asserts (debug builds) instead of letting the constructor throw.
+  explicit BartelsStewartSolver(Eigen::Index n = (N == Eigen::Dynamic ? 1 : N))
+      : n_(checked_size(n)), schur_(n_) {
     Ct_.setZero(n, n);
     Y_.setZero(n, n);
     tmp_.setZero(n, n);
@@ -54,6 +54,16 @@ class BartelsStewartSolver {
     size_.setZero(n);
   }
   [[nodiscard]] Eigen::Index size() const noexcept { return n_; }
+
+ private:
+  static Eigen::Index checked_size(Eigen::Index n) {
+    if (n < 1 || (N != Eigen::Dynamic && n != N))
+      throw std::invalid_argument("BartelsStewartSolver: n must be >= 1 and equal the fixed size N, got " +
+                                  std::to_string(n));
+    return n;
+  }
+
+ public:
 
   /// Factor A (real Schur form). Returns false (status set) on non-finite A or QR failure.
   bool factor(const Matrix& A) noexcept {

@@ -118,11 +118,8 @@ class SignCareSolver {
   /// n: state dimension (must equal N when N is fixed; >= 1).
   /// @throws std::invalid_argument if `options` fails validate() or n is bad.
   explicit SignCareSolver(Eigen::Index n, const SignCareOptions& options = {})
-      : options_(options), n_(n), lu_(2 * std::max<Eigen::Index>(n, 1)), qr_(2 * std::max<Eigen::Index>(n, 1), std::max<Eigen::Index>(n, 1)) {
+      : options_(options), n_(checked_size(n)), lu_(2 * n_), qr_(2 * n_, n_) {
     options_.validate();
-    if (n < 1 || (N != Eigen::Dynamic && n != N))
-      throw std::invalid_argument("SignCareSolver: n must be >= 1 and equal the fixed size N, got " +
-                                  std::to_string(n));
     const Eigen::Index n2 = 2 * n;
     Z_.setZero(n2, n2);
     Zinv_.setZero(n2, n2);
@@ -138,6 +135,18 @@ class SignCareSolver {
   [[nodiscard]] Eigen::Index size() const noexcept { return n_; }
 
   [[nodiscard]] const SignCareOptions& options() const noexcept { return options_; }
+
+ private:
+  // Checked before any member is sized: a fixed-size Eigen member given a wrong size
+  // asserts (debug builds) instead of letting the constructor throw.
+  static Eigen::Index checked_size(Eigen::Index n) {
+    if (n < 1 || (N != Eigen::Dynamic && n != N))
+      throw std::invalid_argument("SignCareSolver: n must be >= 1 and equal the fixed size N, got " +
+                                  std::to_string(n));
+    return n;
+  }
+
+ public:
 
   /// Solve AᵀX + XA − XGX + Q = 0 (G-form). Returns a reference to member storage,
   /// valid until the next call. noexcept, allocation-free.
