@@ -14,7 +14,9 @@ function(thetad_configure_target target)
     target_link_options(${target} PRIVATE -fsanitize=address,undefined)
   endif()
   if(THETAD_COVERAGE)
-    target_compile_options(${target} PRIVATE --coverage -O0 -fno-inline)
+    # -O1, not -O0: gcov instruments before inlining, so line counts stay exact, and
+    # Eigen's fixed-size kernels run ~10x faster than at -O0 (the specs integrate ODEs).
+    target_compile_options(${target} PRIVATE --coverage -O1)
     target_link_options(${target} PRIVATE --coverage)
   endif()
 endfunction()
