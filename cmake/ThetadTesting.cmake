@@ -1,7 +1,8 @@
 # Test helpers. Every test executable is registered with ctest test-by-test
 # (gtest_discover_tests / catch_discover_tests) and carries labels:
-#   unit    -- GoogleTest unit tests of core/ and reference/ (run under ASan+UBSan and coverage)
+#   unit    -- GoogleTest unit tests of core/ and reference/ (also run under ASan+UBSan+gcov)
 #   spec    -- Catch2 verification specs of core/ and reference/ (also under coverage)
+#   data    -- checks of the shipped data files against published values (release run)
 #   sim, campaign, cli, bench-smoke, install -- the rest of the suite
 #   slow    -- excluded from ci/test
 find_package(GTest REQUIRED)
