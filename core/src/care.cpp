@@ -182,4 +182,7 @@ void form_g(const Eigen::Ref<const Eigen::MatrixXd>& B, const Eigen::Ref<const E
 }
 
 }  // namespace detail
+template class CareSolver<Eigen::Dynamic>;  // extern in thetad/care.hpp
+template class CareSolver<9>;
+
 }  // namespace thetad

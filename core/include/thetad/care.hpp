@@ -382,4 +382,9 @@ CareResult<DA::RowsAtCompileTime> solve_care_g(const Eigen::MatrixBase<DA>& A,
   return solver.solve_g(Af, Gf, Qf);
 }
 
+// The sizes many translation units use are instantiated once, in core/src/care.cpp, so
+// each user does not compile the whole solver again (build time).
+extern template class CareSolver<Eigen::Dynamic>;
+extern template class CareSolver<9>;
+
 }  // namespace thetad

@@ -155,3 +155,10 @@ class SdreController {
 };
 
 }  // namespace thetad::reference
+
+// SDRE for the paper's RLV model: instantiated once, in reference/src/sdre.cpp (build time).
+#include "thetad/rlv_model.hpp"
+
+namespace thetad::reference {
+extern template class SdreController<RlvAttitudeModel>;
+}  // namespace thetad::reference
