@@ -1,7 +1,7 @@
 // Unit tests of the gain-scheduled PID baseline (reference/pid.hpp).
 #include <thetad/reference/pid.hpp>
 
-#include "../sim/alloc_counter.hpp"
+#include "alloc_counter.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -106,11 +106,11 @@ TEST(Pid, NonFiniteInputIsReportedWithZeroTorqueAndUntouchedIntegral) {
 TEST(Pid, ControlDoesNotAllocate) {
   GainScheduledPid pid(two_point_table(), PidSettings{});
   Eigen::Vector3d u;
-  const long before = thetad::test::allocation_count();
+  const std::uint64_t before = thetad::test::malloc_count();
   for (int k = 0; k < 1000; ++k) {
     (void)pid.control(Eigen::Vector3d(0.01, -0.02, 0.03), Eigen::Vector3d(0.1, 0, 0), 0.1 * k, u);
   }
-  EXPECT_EQ(thetad::test::allocation_count(), before);
+  EXPECT_EQ(thetad::test::malloc_count(), before);
 }
 
 TEST(Pid, ValueCountIsTenPerBreakpoint) {

@@ -5,5 +5,5 @@ thetad_add_gtest(sdre_variants_random_test SOURCES random_systems_test.cpp
   LIBS thetad::reference LABELS unit)
 thetad_add_gtest(sdre_variants_rlv_test SOURCES rlv_ascent_test.cpp
   LIBS thetad::reference LABELS unit)
-thetad_add_gtest(sdre_variants_failure_test SOURCES failure_and_alloc_test.cpp malloc_counter.cpp
-  LIBS thetad::reference LABELS unit)
+thetad_add_gtest(sdre_variants_failure_test SOURCES failure_and_alloc_test.cpp
+  LIBS thetad::reference thetad_alloc_counter LABELS unit)

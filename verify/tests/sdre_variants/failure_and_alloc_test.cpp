@@ -9,7 +9,7 @@
 #include <stdexcept>
 
 #include "ascent.hpp"
-#include "malloc_counter.hpp"
+#include "alloc_counter.hpp"
 #include "thetad/reference/bartels_stewart.hpp"
 #include "thetad/reference/care_sign.hpp"
 #include "thetad/reference/newton_kleinman.hpp"

@@ -3,3 +3,9 @@ add_library(thetad_catch_main STATIC catch_main.cpp)
 target_include_directories(thetad_catch_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(thetad_catch_main PUBLIC Catch2::Catch2 Eigen3::Eigen)
 thetad_configure_target(thetad_catch_main)
+
+# The malloc-level heap-allocation counter (alloc_counter.hpp). An OBJECT library, so the
+# interposed malloc family is always linked into the test executable that uses it.
+add_library(thetad_alloc_counter OBJECT alloc_counter.cpp)
+target_include_directories(thetad_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+thetad_configure_target(thetad_alloc_counter)

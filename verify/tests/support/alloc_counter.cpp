@@ -1,4 +1,5 @@
-#include "malloc_counter.hpp"
+// The counter of alloc_counter.hpp (see there for why it sits at the malloc level).
+#include "alloc_counter.hpp"
 
 #include <atomic>
 #include <cerrno>
