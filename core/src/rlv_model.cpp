@@ -151,6 +151,9 @@ RlvAttitudeModel make_rlv_model(const RlvDesignParameters& params) {
   return RlvAttitudeModel(params.g_omega, params.pitch_guard);
 }
 
+template struct ThetaDDesign<9, 3>;
+template class ThetaDController<RlvAttitudeModel>;
+
 ThetaDDesign<9, 3> make_rlv_design(const RlvDesignParameters& params) {
   RlvAttitudeModel model = make_rlv_model(params);
   model.set_sensed_attitude(params.attitude0);

@@ -7,6 +7,9 @@
 
 namespace thetad {
 
+template class LyapunovOperator<9>;
+template class LyapunovOperator<Eigen::Dynamic>;
+
 const char* to_string(ControlStatus status) noexcept {
   switch (status) {
     case ControlStatus::Ok: return "Ok";

@@ -10,27 +10,35 @@
 //
 // Algorithm ("one matrix inverse", paper Remark 1): on symmetric matrices L has
 // n(n+1)/2 unknowns, vech(T) = the upper triangle of T taken column by column. The
-// n(n+1)/2 x n(n+1)/2 matrix L_h with vech(L(T)) = L_h vech(T) is assembled column by
-// column from L applied to the symmetric basis matrices, and inverted once (Eigen
-// FullPivLU). Online, solve(W) packs vech(W), forms vech(T) = L_h^-1 vech(W) (one
+// nv x nv matrix L_h (nv = n(n+1)/2) with vech(L(T)) = L_h vech(T) is assembled column by
+// column from L applied to the symmetric basis matrices (each column has O(n) nonzeros:
+// E_kl Acl + Acl^T E_kl touches only rows/columns k and l), and inverted once by LU with
+// partial pivoting (Eigen PartialPivLU, blocked). Partial pivoting suffices: L_h is
+// square and nonsingular by the eigenvalue check (its eigenvalues are lambda_i + lambda_j,
+// bounded away from 0), and GEPP's growth factor is modest in practice; the accuracy is
+// visible in condition_number() and in the residual tests. FullPivLU (unblocked) made the
+// n = 64 operator (nv = 2080) take minutes. Online, solve(W) packs vech(W), forms vech(T) = L_h^-1 vech(W) (one
 // matrix-vector product, (n(n+1)/2)^2 multiply-adds: 2025 for the RLV's n = 9), and
 // unpacks a symmetric T. Unlike an eigenvector basis of Acl this needs no
 // diagonalizable Acl and no complex arithmetic; unlike Bartels-Stewart it is a single
 // dense product with no data-dependent branches.
 //
-// Cost: construction O((n(n+1)/2)^3) flops (n = 9: ~1e5) plus an SVD of L_h for the
-// condition number; storage (n(n+1)/2)^2 doubles. solve: (n(n+1)/2)^2 + O(n^2) flops,
-// noexcept, no heap allocation (fixed n: everything is fixed-size; dynamic n: workspace
-// sized in the constructor).
+// Cost: construction ~(8/3) nv^3 flops (LU + inverse; n = 9: ~2.4e5, n = 64: ~2.4e10)
+// plus O(nv^2) for the condition number; storage nv^2 doubles (n = 64: 35 MB). solve:
+// 2 nv^2 + O(n^2) flops (O(n^4): per solve this grows faster than the O(n^3) of
+// Bartels-Stewart, a price paid for a single branch-free product at small n), noexcept,
+// no heap allocation (fixed n: everything is fixed-size; dynamic n: workspace sized in
+// the constructor).
 //
 // Accuracy: the relative residual ||L(T) - W|| / ||W|| is a small multiple of
-// cond(L_h) * eps; condition_number() reports cond_2(L_h).
+// cond(L_h) * eps. condition_number() is the exact 1-norm condition number
+// cond_1(L_h) = ||L_h||_1 ||L_h^-1||_1 (both matrices are held, so it costs O(nv^2));
+// it is within a factor nv of cond_2.
 #pragma once
 
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
-#include <Eigen/SVD>
 
 #include <cmath>
 #include <complex>
@@ -73,68 +81,7 @@ class LyapunovOperator {
   /// @throws std::invalid_argument if acl is not square, has the wrong fixed size, is
   ///   empty, has a non-finite entry, is not Hurwitz (some Re lambda_i >= 0), or is
   ///   near-singular for L (min |lambda_i + lambda_j| below options.singular_tol scaled).
-  explicit LyapunovOperator(const Matrix& acl, const LyapunovOperatorOptions& options = {})
-      : acl_(acl) {
-    options.validate();
-    const Eigen::Index n = acl.rows();
-    if (n < 1 || acl.cols() != n)
-      throw std::invalid_argument("LyapunovOperator: Acl must be square and non-empty, got " +
-                                  std::to_string(acl.rows()) + "x" + std::to_string(acl.cols()));
-    if (!acl.allFinite())
-      throw std::invalid_argument("LyapunovOperator: Acl has a non-finite entry");
-    n_ = n;
-    const Eigen::Index nv = n * (n + 1) / 2;
-
-    Eigen::EigenSolver<Matrix> es(acl, /*computeEigenvectors=*/false);
-    if (es.info() != Eigen::Success)
-      throw std::invalid_argument("LyapunovOperator: eigenvalues of Acl did not converge");
-    eigenvalues_ = es.eigenvalues();
-    if (!(eigenvalues_.real().maxCoeff() < 0.0))
-      throw std::invalid_argument(
-          "LyapunovOperator: Acl must be Hurwitz (all eigenvalues with negative real part); "
-          "max Re(lambda) = " + std::to_string(eigenvalues_.real().maxCoeff()));
-    double min_sum = std::numeric_limits<double>::infinity();
-    double max_sum = 0.0;
-    for (Eigen::Index i = 0; i < n; ++i)
-      for (Eigen::Index j = i; j < n; ++j) {
-        const double s = std::abs(eigenvalues_(i) + eigenvalues_(j));
-        min_sum = std::min(min_sum, s);
-        max_sum = std::max(max_sum, s);
-      }
-    min_eigen_sum_ = min_sum;
-    max_eigen_sum_ = max_sum;
-    const double scale = std::max(1.0, acl.cwiseAbs().rowwise().sum().maxCoeff());
-    if (!(min_sum > options.singular_tol * scale))
-      throw std::invalid_argument(
-          "LyapunovOperator: Acl is near-singular for T Acl + Acl^T T: min |lambda_i + "
-          "lambda_j| = " + std::to_string(min_sum));
-
-    // Assemble L_h column by column: column of unknown (k,l), k <= l, is vech(L(E_kl))
-    // with E_kl the symmetric basis matrix (ones at (k,l) and (l,k)).
-    Eigen::MatrixXd lh(nv, nv);
-    Matrix E = Matrix::Zero(n, n), LE(n, n);
-    for (Eigen::Index l = 0; l < n; ++l)
-      for (Eigen::Index k = 0; k <= l; ++k) {
-        E(k, l) = 1.0;
-        E(l, k) = 1.0;
-        LE.noalias() = E * acl;
-        LE.noalias() += acl.transpose() * E;
-        E(k, l) = 0.0;
-        E(l, k) = 0.0;
-        const Eigen::Index col = index(k, l);
-        for (Eigen::Index j = 0; j < n; ++j)
-          for (Eigen::Index i = 0; i <= j; ++i) lh(index(i, j), col) = LE(i, j);
-      }
-    Eigen::FullPivLU<Eigen::MatrixXd> lu(lh);
-    if (!lu.isInvertible())
-      throw std::invalid_argument("LyapunovOperator: the operator T Acl + Acl^T T is singular");
-    inverse_ = lu.inverse();
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(lh);
-    const auto& sv = svd.singularValues();
-    condition_ = sv(0) / sv(sv.size() - 1);
-    w_.setZero(nv);
-    t_.setZero(nv);
-  }
+  explicit LyapunovOperator(const Matrix& acl, const LyapunovOperatorOptions& options = {});
 
   /// Solves T Acl + Acl^T T = W for symmetric T (W symmetric; only its upper triangle
   /// is read, so an unsymmetric W is treated as its upper-triangle symmetrization).
@@ -172,7 +119,8 @@ class LyapunovOperator {
   [[nodiscard]] const Matrix& closed_loop_matrix() const noexcept { return acl_; }
   /// Eigenvalues of Acl.
   [[nodiscard]] const EigenvalueVector& eigenvalues() const noexcept { return eigenvalues_; }
-  /// 2-norm condition number of the n(n+1)/2 x n(n+1)/2 operator matrix L_h.
+  /// 1-norm condition number ||L_h||_1 ||L_h^-1||_1 of the nv x nv operator matrix L_h
+  /// (exact, not an estimate; cond_2 / nv <= cond_1 <= nv cond_2).
   [[nodiscard]] double condition_number() const noexcept { return condition_; }
   /// min and max over i <= j of |lambda_i + lambda_j| (the operator's eigenvalue moduli).
   [[nodiscard]] double min_eigenvalue_sum() const noexcept { return min_eigen_sum_; }
@@ -195,5 +143,79 @@ class LyapunovOperator {
   double max_eigen_sum_ = 0.0;
   mutable VechVector w_, t_;
 };
+
+template <int N>
+LyapunovOperator<N>::LyapunovOperator(const Matrix& acl, const LyapunovOperatorOptions& options)
+    : acl_(acl) {
+  options.validate();
+  const Eigen::Index n = acl.rows();
+  if (n < 1 || acl.cols() != n)
+    throw std::invalid_argument("LyapunovOperator: Acl must be square and non-empty, got " +
+                                std::to_string(acl.rows()) + "x" + std::to_string(acl.cols()));
+  if (!acl.allFinite()) throw std::invalid_argument("LyapunovOperator: Acl has a non-finite entry");
+  n_ = n;
+  const Eigen::Index nv = n * (n + 1) / 2;
+
+  Eigen::EigenSolver<Matrix> es(acl, /*computeEigenvectors=*/false);
+  if (es.info() != Eigen::Success)
+    throw std::invalid_argument("LyapunovOperator: eigenvalues of Acl did not converge");
+  eigenvalues_ = es.eigenvalues();
+  if (!(eigenvalues_.real().maxCoeff() < 0.0))
+    throw std::invalid_argument(
+        "LyapunovOperator: Acl must be Hurwitz (all eigenvalues with negative real part); "
+        "max Re(lambda) = " + std::to_string(eigenvalues_.real().maxCoeff()));
+  double min_sum = std::numeric_limits<double>::infinity();
+  double max_sum = 0.0;
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = i; j < n; ++j) {
+      const double s = std::abs(eigenvalues_(i) + eigenvalues_(j));
+      min_sum = std::min(min_sum, s);
+      max_sum = std::max(max_sum, s);
+    }
+  min_eigen_sum_ = min_sum;
+  max_eigen_sum_ = max_sum;
+  const double scale = std::max(1.0, acl.cwiseAbs().rowwise().sum().maxCoeff());
+  if (!(min_sum > options.singular_tol * scale))
+    throw std::invalid_argument(
+        "LyapunovOperator: Acl is near-singular for T Acl + Acl^T T: min |lambda_i + "
+        "lambda_j| = " + std::to_string(min_sum));
+
+  // Assemble L_h column by column. The unknown (k,l), k <= l, has the symmetric basis
+  // matrix E_kl (ones at (k,l) and (l,k)); L(E_kl) = E_kl Acl + Acl^T E_kl has
+  //   (E_kl Acl)(i,j) = [i = k] Acl(l,j) + [i = l] Acl(k,j)      (k < l; one term if k = l)
+  // and its transpose, so only rows/columns k and l of L(E_kl) are nonzero.
+  Eigen::MatrixXd lh = Eigen::MatrixXd::Zero(nv, nv);
+  Eigen::MatrixXd LE = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index l = 0; l < n; ++l)
+    for (Eigen::Index k = 0; k <= l; ++k) {
+      // Y = E_kl Acl: row k = Acl(l,:), row l += Acl(k,:) (k < l), row k = Acl(k,:) (k = l)
+      LE.row(k) = acl.row(l);
+      if (k != l) LE.row(l) = acl.row(k);
+      // L(E_kl) = Y + Y^T; write its upper triangle entries in rows/columns k and l
+      const Eigen::Index col = index(k, l);
+      for (Eigen::Index r : {k, l}) {
+        for (Eigen::Index j = 0; j < n; ++j) {  // entries (r, j) and (j, r)
+          const Eigen::Index i0 = std::min(r, j), j0 = std::max(r, j);
+          lh(index(i0, j0), col) = LE(i0, j0) + LE(j0, i0);  // LE is zero outside rows k, l
+        }
+        if (k == l) break;
+      }
+      LE.row(k).setZero();
+      LE.row(l).setZero();
+    }
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu(lh);
+  inverse_ = lu.inverse();
+  if (!inverse_.allFinite())
+    throw std::invalid_argument("LyapunovOperator: the operator T Acl + Acl^T T is numerically singular");
+  const double norm1 = lh.cwiseAbs().colwise().sum().maxCoeff();
+  const double inv_norm1 = inverse_.cwiseAbs().colwise().sum().maxCoeff();
+  condition_ = norm1 * inv_norm1;  // cond_1(L_h), exact
+  w_.setZero(nv);
+  t_.setZero(nv);
+}
+
+// Instantiated in core/src/theta_d.cpp (compile time of the many including TUs).
+extern template class LyapunovOperator<9>;
+extern template class LyapunovOperator<Eigen::Dynamic>;
 
 }  // namespace thetad

@@ -80,6 +80,11 @@ class RlvAttitudeModel : public SdcTypes<9, 3> {
   /// u = -R(t)^-1 B^T lambda = -I(t) G_w lambda_omega.
   void input_from_costate(const StateVector& x, double t, const StateVector& lambda,
                           InputVector& u) const noexcept;
+  /// Structure hook (DeclaresFVariation, sdc_model.hpp): F varies only in rows 3..8
+  /// (omega, Euler errors) x columns 3..5 (omega): -I^-1 Omega I and S(gamma); the rest of
+  /// F (the zero columns of the integral states, [I3; 0; 0] in columns 6..8) is constant.
+  /// With omega0 = 0, A~ = F(x,t) - A0 is therefore nonzero only in that 6x3 block.
+  [[nodiscard]] SdcVariation f_variation() const { return {{3, 4, 5, 6, 7, 8}, {3, 4, 5}}; }
 
   /// S(gamma) of Eq. (24) with the pitch guard (see the file comment).
   [[nodiscard]] static Eigen::Matrix3d euler_rate_matrix(const Eigen::Vector3d& euler_rad,
@@ -149,5 +154,10 @@ struct RlvDesignParameters {
 /// t0_refinement_steps.
 /// @throws std::invalid_argument via params.validate().
 [[nodiscard]] ThetaDDesign<9, 3> make_rlv_design(const RlvDesignParameters& params);
+
+// Instantiated once in core/src/rlv_model.cpp: the many TUs that use the RLV controller
+// (CLI, verify/, tests, benchmarks) do not re-instantiate it (compile time).
+extern template struct ThetaDDesign<9, 3>;
+extern template class ThetaDController<RlvAttitudeModel>;
 
 }  // namespace thetad

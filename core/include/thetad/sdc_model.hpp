@@ -27,11 +27,22 @@
 //                           const StateVector& lambda, InputVector& u) const noexcept;
 //                                                                 // u = -R(t)^-1 B^T lambda
 // In that form ThetaDDesign::R and ::g0 are not used (see theta_d.hpp).
+//
+// *Optional structure hook* (concept DeclaresFVariation): a model may declare where
+// F(x,t) can change,
+//   SdcVariation f_variation() const;       // offline only (may allocate)
+// meaning: F(x,t)(i,j) is the same for every (x,t) and every value of the model's
+// per-cycle data unless i is in .rows AND j is in .cols. The theta-D controller then
+// knows that A~ = F(x,t) - A0 vanishes outside that block whenever A0 agrees with F
+// there (it checks this once at synthesis) and skips the zero products (theta_d.hpp).
+// The declaration is the model's claim; its tests must check it (the RLV's does, at
+// random states). A model without the hook gets the dense (general) path.
 #pragma once
 
 #include <Eigen/Core>
 
 #include <concepts>
+#include <vector>
 
 namespace thetad {
 
@@ -61,6 +72,19 @@ concept SdcModel = requires(const Model& m, const typename Model::StateVector& x
   { m.inputs() } noexcept -> std::convertible_to<int>;
   { m.F(x, t, F) } noexcept;
   { m.B(x, t, B) } noexcept;
+};
+
+/// Where F(x,t) may vary (see the file comment): F(i,j) is constant unless i is in rows and
+/// j is in cols. Indices 0-based, each list strictly increasing, within [0, states()).
+struct SdcVariation {
+  std::vector<int> rows;  ///< rows of F that may vary
+  std::vector<int> cols;  ///< columns of F that may vary
+};
+
+/// An SDC model that declares the block of F(x,t) that may vary (optional hook).
+template <class Model>
+concept DeclaresFVariation = SdcModel<Model> && requires(const Model& m) {
+  { m.f_variation() } -> std::convertible_to<SdcVariation>;
 };
 
 /// An SDC model in the scheduled-G form: G = B R(t)^-1 B^T constant, the model maps the

@@ -26,16 +26,37 @@
 // K = 0 is allowed and gives the fixed-gain LQR u = -R^-1 B(x,t)^T T0 x -- the
 // "LQR with T0 only" baseline of DESIGN §8 (what theta-D adds over a fixed gain).
 //
-// Cost per call (n states, m inputs): K Lyapunov solves ((n(n+1)/2)^2 each) plus
-// (2 + ~(3/2)(i-1)) n^3 products for term i (more with g~ != 0). Online path: noexcept,
-// no heap allocation (all workspace is sized in the constructor), non-finite input ->
-// ControlStatus.
+// Cost per call, general (dense) path, n states, m inputs: K Lyapunov solves
+// ((n(n+1)/2)^2 multiply-adds each) plus (1 + 2(i-1)) n^3 for term i (more with g~ != 0).
+// Online path: noexcept, no heap allocation (all workspace is sized in the constructor),
+// non-finite input -> ControlStatus.
+//
+// Structured path (ThetaDDesign::exploit_structure, default on; ThetaDStructure reports
+// what synthesis found). Exactly the same recursion, skipping products with exact zeros:
+//  (a) F block. If the model declares the block of F that may vary (rows r, columns c;
+//      DeclaresFVariation, sdc_model.hpp) and A0 equals F outside it (checked once at
+//      synthesis, F at x = 0, t = 0), then A~ = E_r A~(r,c) E_c^T, so
+//      T_{i-1} A~ = T_{i-1}(:, r) A~(r, c) E_c^T (n |r| |c| multiply-adds instead of n^3)
+//      and W_1 = -(T0 A~ + A~^T T0) is zero outside the rows/columns c: only the nc vech
+//      entries touching c are nonzero, so T_1 = L_h^-1(:, J_c) w(J_c) (J_c those entries;
+//      only when g~ = 0, since the g~ sums make W_1 dense).
+//  (b) G0 support. s = the rows of G0 with a nonzero entry (exact zeros of G0 at
+//      synthesis). G0 = E_s G0(s,s) E_s^T, so T_j G0 T_k = Z_j G0(s,s) Z_k^T, Z = T(:, s).
+//  (c) Costate rows. In the ScheduledG form, G0 = B R^-1 B^T with R > 0, so row i of B is
+//      zero iff G0_ii = 0 and u = -R^-1 B^T P x reads only (P x)(s). control() then forms
+//      only the rows s of the last term: t(J_s) = L_h^-1(J_s, :) w (J_s the vech entries
+//      touching s), or L_h^-1(J_s, J_c) w(J_c) when K = 1 and (a) applies; the entries of
+//      the co-state outside s passed to the model are zero. gain() always forms the full P.
+// The sub-blocks L_h^-1(:, J_c), L_h^-1(J_s, :), L_h^-1(J_s, J_c) are copied at synthesis
+// into fixed-capacity storage (no heap for fixed N). For the RLV (r = 3..8, c = s = omega):
+// K = 2 costs ~5.9 kflop per control() instead of ~15.0 kflop (bench/cycle/flop_model.hpp).
 #pragma once
 
 #include <Eigen/Cholesky>
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 
+#include <algorithm>
 #include <cmath>
 #include <cstddef>
 #include <limits>
@@ -93,6 +114,9 @@ struct ThetaDDesign {
   /// 7 orders of magnitude) carries ~1e-8 relative error; one step brings it to ~1e-15.
   int t0_refinement_steps = 2;
   LyapunovOperatorOptions lyapunov{};     ///< options of the Lyapunov operator
+  /// Use the structured online path (file comment: declared F block, G0 support, costate
+  /// rows). false = the general dense recursion (same result to rounding; for comparison).
+  bool exploit_structure = true;
 
   /// Checks internal consistency. @throws std::invalid_argument naming the field and the
   /// violated condition: Q/A0 not square or of different sizes or empty; non-finite
@@ -211,6 +235,16 @@ void ThetaDDesign<N, M>::validate() const {
   lyapunov.validate();
 }
 
+/// What the structured online path exploits, decided at synthesis (see the file comment).
+struct ThetaDStructure {
+  bool f_block = false;       ///< (a) A~ confined to the model's declared block of F
+  int f_rows = 0;             ///< |r|, rows of that block (0 if !f_block)
+  int f_cols = 0;             ///< |c|, columns of that block (0 if !f_block)
+  bool g_support = false;     ///< (b) G0 has zero rows: |s| < n
+  int support = 0;            ///< |s|, rows of G0 with a nonzero entry
+  bool costate_rows = false;  ///< (c) control() forms only rows s of the last term
+};
+
 /// The theta-D controller for an SDC model (see the file comment for the equations).
 ///
 /// Construction = synthesis (offline): validates the design against the model, solves
@@ -252,7 +286,9 @@ class ThetaDController {
   /// T0 of Eq. (11) (constant).
   [[nodiscard]] const StateMatrix& T0() const noexcept { return T_[0]; }
   /// T_i of the last successful control()/gain() call, 0 <= i <= terms()
-  /// (T(0) = T0). @throws std::out_of_range for i outside [0, terms()].
+  /// (T(0) = T0). Exception: when structure().costate_rows, control() forms only rows of
+  /// T_K, so T(terms()) is that of the last gain() call. @throws std::out_of_range for i
+  /// outside [0, terms()].
   [[nodiscard]] const StateMatrix& T(int i) const;
   /// eps_i(t) = 1 - k_i exp(-a_i t), i = 1..terms() (Eq. 20); unchecked index.
   [[nodiscard]] double epsilon(int i, double t) const noexcept {
@@ -268,6 +304,8 @@ class ThetaDController {
   /// Diagnostics of the offline CARE solve for T0 (residual, rcond, closed-loop eigenvalues).
   [[nodiscard]] const CareResult<N>& synthesis() const noexcept { return t0_result_; }
   [[nodiscard]] const Design& design() const noexcept { return design_; }
+  /// What the online law exploits (all false with design.exploit_structure = false).
+  [[nodiscard]] const ThetaDStructure& structure() const noexcept { return structure_; }
   [[nodiscard]] Model& model() noexcept { return model_; }
   [[nodiscard]] const Model& model() const noexcept { return model_; }
 
@@ -275,7 +313,17 @@ class ThetaDController {
   static CareResult<N> synthesize_t0(const Model& model, const Design& design, StateMatrix& G0,
                                      InputWeight& Rinv);
   static StateMatrix closed_loop(const Design& design, const StateMatrix& G0, const CareResult<N>& r);
-  ControlStatus series(const StateVector& x, double t) noexcept;
+  void setup_structure();
+  ControlStatus series(const StateVector& x, double t, bool rows_only_last) noexcept;
+
+  static constexpr int kVech = detail::vech_size(N);
+  using VechVector = Eigen::Matrix<double, kVech, 1>;
+  using IndexList = Eigen::Matrix<int, Eigen::Dynamic, 1, 0, N, 1>;
+  using VechIndexPairs = Eigen::Matrix<int, Eigen::Dynamic, 2, 0, kVech, 2>;
+  using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, N, N>;
+  using IndexBlock = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, 0, N, N>;
+  using VechBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kVech, kVech>;
+  using VechSub = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kVech, 1>;
 
   Model model_;
   Design design_;
@@ -290,6 +338,19 @@ class ThetaDController {
   StateVector lambda_;
   InputVector v_;
   std::vector<StateMatrix> T_;  // T_0..T_K
+  // structured path (setup_structure)
+  ThetaDStructure structure_;
+  bool structured_ = false;     // any of (a)-(c)
+  IndexList f_rows_, f_cols_;   // r, c
+  IndexList s_;                 // s
+  Block Arc_, Tr_, Yc_;         // A~(r, c), T_{i-1}(:, r), T_{i-1}(:, r) A~(r, c)
+  Block Gs_, ZG_;               // G0(s, s), Z_j G0(s, s)
+  std::vector<Block> Z_;        // Z_j = T_j(:, s), j = 0..K
+  VechIndexPairs jc_;           // (row, col) of the vech entries touching c, in vech order
+  IndexBlock pos_s_;            // pos_s_(k, b): position in J_s of the entry (s_k, b)
+  VechBlock Lc_, Ls_, Lsc_;     // L_h^-1(:, J_c), L_h^-1(J_s, :), L_h^-1(J_s, J_c)
+  VechVector w_, t_;            // vech(W), vech(T)
+  VechSub wc_, ts_;             // w(J_c), t(J_s)
 };
 
 // ---------------------------------------------------------------------------------
@@ -366,6 +427,131 @@ ThetaDController<Model>::ThetaDController(const Model& model, const Design& desi
   v_.setZero(m);
   T_.assign(static_cast<std::size_t>(design_.terms) + 1, StateMatrix::Zero(n, n));
   T_[0] = t0_result_.X;
+  setup_structure();
+}
+
+template <SdcModel Model>
+void ThetaDController<Model>::setup_structure() {
+  using Index = Eigen::Index;
+  const Index n = model_.states();
+  const int K = design_.terms;
+  structure_ = ThetaDStructure{};
+  structure_.support = static_cast<int>(n);
+  if (!design_.exploit_structure || K == 0) return;
+  std::vector<char> in_c(static_cast<std::size_t>(n), 0), in_s(static_cast<std::size_t>(n), 0);
+
+  // (a) the declared block of F; A0 must agree with F outside it.
+  if constexpr (DeclaresFVariation<Model>) {
+    const SdcVariation v = model_.f_variation();
+    auto check = [n](const std::vector<int>& idx, const char* what) {
+      for (std::size_t q = 0; q < idx.size(); ++q)
+        if (idx[q] < 0 || idx[q] >= n || (q > 0 && idx[q] <= idx[q - 1]))
+          detail::throw_invalid(std::string("model.f_variation().") + what +
+                                " must be strictly increasing indices in [0, states())");
+    };
+    check(v.rows, "rows");
+    check(v.cols, "cols");
+    std::vector<char> in_r(static_cast<std::size_t>(n), 0);
+    for (int i : v.rows) in_r[static_cast<std::size_t>(i)] = 1;
+    for (int j : v.cols) in_c[static_cast<std::size_t>(j)] = 1;
+    StateMatrix F0 = StateMatrix::Zero(n, n);
+    model_.F(StateVector::Zero(n), 0.0, F0);
+    bool agree = F0.allFinite();
+    for (Index j = 0; j < n && agree; ++j)
+      for (Index i = 0; i < n; ++i)
+        if (!(in_r[static_cast<std::size_t>(i)] && in_c[static_cast<std::size_t>(j)]) &&
+            F0(i, j) != design_.A0(i, j)) {
+          agree = false;
+          break;
+        }
+    if (agree) {
+      structure_.f_block = true;
+      structure_.f_rows = static_cast<int>(v.rows.size());
+      structure_.f_cols = static_cast<int>(v.cols.size());
+      f_rows_.resize(structure_.f_rows);
+      f_cols_.resize(structure_.f_cols);
+      for (int a = 0; a < structure_.f_rows; ++a) f_rows_(a) = v.rows[static_cast<std::size_t>(a)];
+      for (int b = 0; b < structure_.f_cols; ++b) f_cols_(b) = v.cols[static_cast<std::size_t>(b)];
+      Arc_.setZero(structure_.f_rows, structure_.f_cols);
+      Tr_.setZero(n, structure_.f_rows);
+      Yc_.setZero(n, structure_.f_cols);
+    } else {
+      std::fill(in_c.begin(), in_c.end(), 0);
+    }
+  }
+
+  // (b) the support of G0 (exact zeros).
+  int ns = 0;
+  for (Index i = 0; i < n; ++i)
+    if (!(G0_.row(i).isZero(0.0) && G0_.col(i).isZero(0.0))) {
+      in_s[static_cast<std::size_t>(i)] = 1;
+      ++ns;
+    }
+  structure_.support = ns;
+  if (ns < n) {
+    structure_.g_support = true;
+    s_.resize(ns);
+    for (Index i = 0, k = 0; i < n; ++i)
+      if (in_s[static_cast<std::size_t>(i)]) s_(k++) = static_cast<int>(i);
+    Gs_.resize(ns, ns);
+    for (int b = 0; b < ns; ++b)
+      for (int a = 0; a < ns; ++a) Gs_(a, b) = G0_(s_(a), s_(b));
+    ZG_.setZero(n, ns);
+    Z_.assign(static_cast<std::size_t>(K) + 1, Block::Zero(n, ns));
+    for (int k = 0; k < ns; ++k) Z_[0].col(k) = T_[0].col(s_(k));  // T0 is constant
+  }
+
+  // (c) vech sub-blocks of L_h^-1.
+  const Index nv = n * (n + 1) / 2;
+  const auto& Linv = lyap_.inverse_matrix();
+  using L = LyapunovOperator<N>;
+  std::vector<Index> jc, js;
+  std::vector<Index> js_pos(static_cast<std::size_t>(nv), -1);
+  for (Index j = 0; j < n; ++j)
+    for (Index i = 0; i <= j; ++i) {
+      const auto ui = static_cast<std::size_t>(i), uj = static_cast<std::size_t>(j);
+      if (in_c[ui] || in_c[uj]) jc.push_back(L::index(i, j));
+      if (in_s[ui] || in_s[uj]) {
+        js_pos[static_cast<std::size_t>(L::index(i, j))] = static_cast<Index>(js.size());
+        js.push_back(L::index(i, j));
+      }
+    }
+  const auto njc = static_cast<Index>(jc.size()), njs = static_cast<Index>(js.size());
+  if (structure_.f_block) {
+    jc_.resize(njc, 2);
+    Lc_.resize(nv, njc);
+    for (Index q = 0; q < njc; ++q) {
+      Lc_.col(q) = Linv.col(jc[static_cast<std::size_t>(q)]);
+    }
+    for (Index j = 0, q = 0; j < n; ++j)
+      for (Index i = 0; i <= j; ++i)
+        if (in_c[static_cast<std::size_t>(i)] || in_c[static_cast<std::size_t>(j)]) {
+          jc_(q, 0) = static_cast<int>(i);
+          jc_(q, 1) = static_cast<int>(j);
+          ++q;
+        }
+    wc_.setZero(njc);
+  }
+  if (design_.input_form == InputForm::ScheduledG && structure_.g_support) {
+    structure_.costate_rows = true;
+    Ls_.resize(njs, nv);
+    for (Index q = 0; q < njs; ++q) Ls_.row(q) = Linv.row(js[static_cast<std::size_t>(q)]);
+    if (structure_.f_block) {
+      Lsc_.resize(njs, njc);
+      for (Index b = 0; b < njc; ++b)
+        for (Index a = 0; a < njs; ++a) Lsc_(a, b) = Linv(js[static_cast<std::size_t>(a)], jc[static_cast<std::size_t>(b)]);
+    }
+    pos_s_.resize(ns, n);
+    for (Index k = 0; k < ns; ++k)
+      for (Index b = 0; b < n; ++b) {
+        const Index a = s_(k);
+        pos_s_(k, b) = static_cast<int>(js_pos[static_cast<std::size_t>(L::index(std::min(a, b), std::max(a, b)))]);
+      }
+    ts_.setZero(njs);
+  }
+  w_.setZero(nv);
+  t_.setZero(nv);
+  structured_ = structure_.f_block || structure_.g_support || structure_.costate_rows;
 }
 
 template <SdcModel Model>
@@ -376,17 +562,26 @@ const typename ThetaDController<Model>::StateMatrix& ThetaDController<Model>::T(
   return T_[static_cast<std::size_t>(i)];
 }
 
-// The recursion of Eqs. (12)-(14) with the eps_i damping of Eqs. (18)-(20); fills T_[1..K].
+// The recursion of Eqs. (12)-(14) with the eps_i damping of Eqs. (18)-(20); fills T_[1..K]
+// (with rows_only_last: T_[1..K-1] and the rows J_s of vech(T_K) in ts_).
 template <SdcModel Model>
-ControlStatus ThetaDController<Model>::series(const StateVector& x, double t) noexcept {
+ControlStatus ThetaDController<Model>::series(const StateVector& x, double t, bool rows_only_last) noexcept {
+  using Index = Eigen::Index;
   if (!x.allFinite() || !std::isfinite(t) || x.size() != model_.states())
     return ControlStatus::NonFiniteInput;
   const int K = design_.terms;
   if (K == 0) return ControlStatus::Ok;
+  const Index n = model_.states();
 
   model_.F(x, t, F_);
   if (!F_.allFinite()) return ControlStatus::NonFiniteModel;
-  At_ = F_ - design_.A0;  // A~ = F(x,t) - A0
+  if (structure_.f_block) {  // only the block A~(r, c) is nonzero (structure (a))
+    for (Index b = 0; b < f_cols_.size(); ++b)
+      for (Index a = 0; a < f_rows_.size(); ++a)
+        Arc_(a, b) = F_(f_rows_(a), f_cols_(b)) - design_.A0(f_rows_(a), f_cols_(b));
+  } else {
+    At_ = F_ - design_.A0;  // A~ = F(x,t) - A0
+  }
 
   bool has_gt = false;  // g~ = B(x,t) - g0 (ConstantR only; it vanishes in the ScheduledG form)
   if (design_.input_form == InputForm::ConstantR) {
@@ -404,12 +599,24 @@ ControlStatus ThetaDController<Model>::series(const StateVector& x, double t) no
     }
   }
 
+  const auto& Linv = lyap_.inverse_matrix();
   for (int i = 1; i <= K; ++i) {
     const auto ui = static_cast<std::size_t>(i);
+    const StateMatrix& Tp = T_[ui - 1];
     // -(T_{i-1} A~ + A~^T T_{i-1}) = -(Y + Y^T), Y = T_{i-1} A~ (T_{i-1} symmetric)
-    tmp_.noalias() = T_[ui - 1] * At_;
-    W_ = -tmp_;
-    W_ -= tmp_.transpose();
+    if (structure_.f_block) {
+      for (Index a = 0; a < f_rows_.size(); ++a) Tr_.col(a) = Tp.col(f_rows_(a));
+      Yc_.noalias() = Tr_ * Arc_;  // Y(:, c); the other columns of Y are zero
+      W_.setZero();
+      for (Index b = 0; b < f_cols_.size(); ++b) {
+        W_.col(f_cols_(b)) -= Yc_.col(b);
+        W_.row(f_cols_(b)) -= Yc_.col(b).transpose();
+      }
+    } else {
+      tmp_.noalias() = Tp * At_;
+      W_ = -tmp_;
+      W_ -= tmp_.transpose();
+    }
     if (has_gt) {
       for (int j = 0; j <= i - 1; ++j) {  // sum_{j=0}^{i-1} T_j M1 T_{i-1-j}
         tmp_.noalias() = T_[static_cast<std::size_t>(j)] * M1_;
@@ -421,20 +628,55 @@ ControlStatus ThetaDController<Model>::series(const StateVector& x, double t) no
       }
     }
     for (int j = 1; j <= i - 1; ++j) {  // sum_{j=1}^{i-1} T_j G0 T_{i-j}
-      tmp_.noalias() = T_[static_cast<std::size_t>(j)] * G0_;
-      W_.noalias() += tmp_ * T_[static_cast<std::size_t>(i - j)];
+      if (structure_.g_support) {       // = Z_j G0(s, s) Z_{i-j}^T (structure (b))
+        ZG_.noalias() = Z_[static_cast<std::size_t>(j)] * Gs_;
+        W_.noalias() += ZG_ * Z_[static_cast<std::size_t>(i - j)].transpose();
+      } else {
+        tmp_.noalias() = T_[static_cast<std::size_t>(j)] * G0_;
+        W_.noalias() += tmp_ * T_[static_cast<std::size_t>(i - j)];
+      }
     }
-    W_ *= epsilon(i, t);  // Eq. (19): right-hand side minus D_i = eps_i(t) x right-hand side
-    lyap_.solve(W_, T_[ui]);
+    // Eq. (19): right-hand side minus D_i = eps_i(t) x right-hand side
+    const double eps = epsilon(i, t);
+    if (!structured_) {
+      W_ *= eps;
+      lyap_.solve(W_, T_[ui]);
+      continue;
+    }
+    // W_1 lives on the vech entries J_c when A~ has the F block and g~ = 0 (structure (a))
+    const bool sparse_w = structure_.f_block && i == 1 && !has_gt;
+    if (sparse_w) {
+      for (Index q = 0; q < jc_.rows(); ++q) wc_(q) = W_(jc_(q, 0), jc_(q, 1));
+    } else {
+      for (Index j = 0, q = 0; j < n; ++j)
+        for (Index r = 0; r <= j; ++r) w_(q++) = W_(r, j);
+    }
+    if (rows_only_last && i == K) {  // only the rows J_s of vech(T_K) (structure (c))
+      if (sparse_w) ts_.noalias() = eps * (Lsc_ * wc_);
+      else ts_.noalias() = eps * (Ls_ * w_);
+      if (!ts_.allFinite()) return ControlStatus::NonFiniteResult;
+      break;
+    }
+    if (sparse_w) t_.noalias() = eps * (Lc_ * wc_);
+    else t_.noalias() = eps * (Linv * w_);
+    StateMatrix& Ti = T_[ui];
+    for (Index j = 0, q = 0; j < n; ++j)
+      for (Index r = 0; r <= j; ++r, ++q) {
+        Ti(r, j) = t_(q);
+        Ti(j, r) = t_(q);
+      }
+    if (structure_.g_support && i < K)
+      for (Index k = 0; k < s_.size(); ++k) Z_[ui].col(k) = Ti.col(s_(k));
   }
-  for (int i = 1; i <= K; ++i)
+  const int full_terms = rows_only_last ? K - 1 : K;
+  for (int i = 1; i <= full_terms; ++i)
     if (!T_[static_cast<std::size_t>(i)].allFinite()) return ControlStatus::NonFiniteResult;
   return ControlStatus::Ok;
 }
 
 template <SdcModel Model>
 ControlStatus ThetaDController<Model>::gain(const StateVector& x, double t, StateMatrix& P) noexcept {
-  const ControlStatus s = series(x, t);
+  const ControlStatus s = series(x, t, false);
   P = T_[0];
   if (s != ControlStatus::Ok) return s;
   for (int i = 1; i <= design_.terms; ++i) P += T_[static_cast<std::size_t>(i)];
@@ -443,10 +685,24 @@ ControlStatus ThetaDController<Model>::gain(const StateVector& x, double t, Stat
 
 template <SdcModel Model>
 ControlStatus ThetaDController<Model>::control(const StateVector& x, double t, InputVector& u) noexcept {
-  ControlStatus s = series(x, t);
+  const bool rows = structure_.costate_rows;
+  ControlStatus s = series(x, t, rows);
   if (s == ControlStatus::Ok) {
-    lambda_.noalias() = T_[0] * x;  // lambda = P x = sum_i T_i x
-    for (int i = 1; i <= design_.terms; ++i) lambda_.noalias() += T_[static_cast<std::size_t>(i)] * x;
+    if (rows) {
+      // lambda(s) = sum_{i<K} T_i(s, :) x + T_K(s, :) x, the last from t(J_s) (structure (c));
+      // T_i symmetric, so row a is column a. The entries outside s are not read by u.
+      const int K = design_.terms;
+      lambda_.setZero();
+      for (Eigen::Index k = 0; k < s_.size(); ++k) {
+        double acc = 0.0;
+        for (int i = 0; i < K; ++i) acc += T_[static_cast<std::size_t>(i)].col(s_(k)).dot(x);
+        for (Eigen::Index b = 0; b < x.size(); ++b) acc += ts_(pos_s_(k, b)) * x(b);
+        lambda_(s_(k)) = acc;
+      }
+    } else {
+      lambda_.noalias() = T_[0] * x;  // lambda = P x = sum_i T_i x
+      for (int i = 1; i <= design_.terms; ++i) lambda_.noalias() += T_[static_cast<std::size_t>(i)] * x;
+    }
     if (design_.input_form == InputForm::ConstantR) {
       model_.B(x, t, B_);
       if (!B_.allFinite()) {

@@ -1,6 +1,6 @@
 # theta-D core tests (issue 3): GoogleTest units and Catch2 specs.
 thetad_add_gtest(theta_d_test
-  SOURCES theta_d_test.cpp theta_d_status_test.cpp rlv_model_test.cpp
+  SOURCES theta_d_test.cpp theta_d_status_test.cpp rlv_model_test.cpp structure_test.cpp
   LIBS thetad::core thetad::reference LABELS unit)
 # own executable: it replaces the global operator new to count allocations
 thetad_add_gtest(theta_d_alloc_test SOURCES theta_d_alloc_test.cpp LIBS thetad::core thetad::reference LABELS unit)

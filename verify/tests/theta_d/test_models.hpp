@@ -12,6 +12,7 @@
 #include <cmath>
 #include <numbers>
 #include <random>
+#include <utility>
 #include <vector>
 
 #include "thetad/sdc_model.hpp"
@@ -76,6 +77,63 @@ class AffineSdcModel : public SdcTypes<N, M> {
   InputMatrix g0_;
   std::vector<StateMatrix> A_;
   std::vector<InputMatrix> B_;
+};
+
+/// A model that declares its structure (DeclaresFVariation): n = 6, m = 2,
+///   F(x) = A0 + tanh(x_0 + x_3) D,  D nonzero only in rows {1, 2, 4} x columns {0, 3};
+///   B(x) = g0 + x_1 Bv,  g0 and Bv zero in rows 4, 5 (so G0 = g0 R^-1 g0^T has zero rows
+///   4, 5 and the G0-support structure applies; with x_1 != 0, g~ != 0).
+/// A0 is block upper triangular with a Hurwitz (4..5, 4..5) block, so (A0, g0) is
+/// stabilizable although rows 4, 5 of g0 vanish. Fixed or dynamic sizes (n = 6, m = 2).
+template <int N, int M>
+class BlockSdcModel : public SdcTypes<N, M> {
+ public:
+  using typename SdcTypes<N, M>::StateVector;
+  using typename SdcTypes<N, M>::StateMatrix;
+  using typename SdcTypes<N, M>::InputMatrix;
+
+  explicit BlockSdcModel(unsigned seed, std::vector<int> rows = {1, 2, 4}, std::vector<int> cols = {0, 3})
+      : rows_(std::move(rows)), cols_(std::move(cols)) {
+    std::mt19937 rng(seed);
+    A0_ = random_matrix(6, 6, rng, 0.5);
+    A0_.block(4, 0, 2, 4).setZero();
+    A0_.block(4, 4, 2, 2) << -1.0, 0.3, -0.2, -2.0;
+    D_ = StateMatrix::Zero(6, 6);
+    for (int i : {1, 2, 4})
+      for (int j : {0, 3}) D_(i, j) = std::normal_distribution<double>(0.0, 0.5)(rng);
+    g0_ = InputMatrix::Zero(6, 2);
+    g0_.topRows(4) = random_matrix(4, 2, rng);
+    Bv_ = InputMatrix::Zero(6, 2);
+    Bv_.topRows(4) = random_matrix(4, 2, rng, 0.5);
+  }
+  [[nodiscard]] int states() const noexcept { return 6; }
+  [[nodiscard]] int inputs() const noexcept { return 2; }
+  void F(const StateVector& x, double /*t*/, StateMatrix& F) const noexcept {
+    F = A0_;
+    F.noalias() += std::tanh(x(0) + x(3)) * D_;
+  }
+  void B(const StateVector& x, double /*t*/, InputMatrix& B) const noexcept {
+    B = g0_;
+    B.noalias() += x(1) * Bv_;
+  }
+  [[nodiscard]] SdcVariation f_variation() const { return {rows_, cols_}; }
+  [[nodiscard]] ThetaDDesign<N, M> design(int terms, double k, double a) const {
+    ThetaDDesign<N, M> d;
+    d.Q = StateMatrix::Identity(6, 6);
+    d.R = Eigen::Matrix<double, M, M>::Identity(2, 2);
+    d.R(0, 1) = d.R(1, 0) = 0.2;
+    d.A0 = A0_;
+    d.g0 = g0_;
+    d.terms = terms;
+    d.k.assign(static_cast<std::size_t>(terms), k);
+    d.a.assign(static_cast<std::size_t>(terms), a);
+    return d;
+  }
+
+ private:
+  std::vector<int> rows_, cols_;
+  StateMatrix A0_, D_;
+  InputMatrix g0_, Bv_;
 };
 
 /// x1' = x2, x2' = -x1 (pi/2 + atan 5 x1) - 5 x1^2 / (2 (1 + 25 x1^2)) + 4 x2 + 3 u,

@@ -103,6 +103,33 @@ TEST(ThetaDOnline, StateDependentBFixedAndDynamicSizesAllocateNothingOver10000Cy
   EXPECT_EQ(allocations_over_cycles(cd, xd, false), 0);
 }
 
+TEST(ThetaDOnline, RlvStructuredPathsForKOneToFourAllocateNothingOver10000Cycles) {
+  for (int K = 1; K <= 4; ++K) {  // K = 1: L_h^-1(J_s, J_c); K >= 2: L_h^-1(J_s, :) and Z_j G_s Z_k^T
+    thetad::RlvDesignParameters p;
+    p.terms = K;
+    p.k.assign(static_cast<std::size_t>(K), 1.0);
+    p.a.assign(static_cast<std::size_t>(K), 0.01);
+    thetad::ThetaDController<RlvAttitudeModel> c(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
+    ASSERT_TRUE(c.structure().f_block && c.structure().costate_rows);
+    EXPECT_EQ(allocations_over_cycles(c, rlv_x(), true), 0) << "K = " << K;
+  }
+}
+
+TEST(ThetaDOnline, StructuredConstantRBlockModelFixedAndDynamicAllocateNothingOver10000Cycles) {
+  using Fixed = thetad::test::BlockSdcModel<6, 2>;
+  using Dyn = thetad::test::BlockSdcModel<Eigen::Dynamic, Eigen::Dynamic>;
+  const Fixed mf(7);
+  const Dyn md(7);
+  thetad::ThetaDController<Fixed> cf(mf, mf.design(3, 0.5, 0.1));
+  thetad::ThetaDController<Dyn> cd(md, md.design(3, 0.5, 0.1));
+  ASSERT_TRUE(cf.structure().f_block && cf.structure().g_support);
+  ASSERT_TRUE(cd.structure().f_block && cd.structure().g_support);
+  Fixed::StateVector x = Fixed::StateVector::Constant(0.01);
+  const Eigen::VectorXd xd = x;
+  EXPECT_EQ(allocations_over_cycles(cf, x, false), 0);
+  EXPECT_EQ(allocations_over_cycles(cd, xd, false), 0);
+}
+
 TEST(SdreOnline, RlvControlAndGainAllocateNothingOver10000Cycles) {
   const thetad::RlvDesignParameters p;
   thetad::reference::SdreController<RlvAttitudeModel> c(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
@@ -111,8 +138,10 @@ TEST(SdreOnline, RlvControlAndGainAllocateNothingOver10000Cycles) {
 
 TEST(ThetaDOnline, CounterSeesHeapAllocations) {  // the instrument works
   const long before = g_allocations.load();
-  auto* v = new std::vector<double>(100);
-  delete v;
+  // stored through a volatile pointer: at -O3 GCC may elide an unobserved new/delete pair
+  static std::vector<double>* volatile sink = nullptr;
+  sink = new std::vector<double>(100);
+  delete sink;
   EXPECT_GE(g_allocations.load() - before, 2);
 }
 

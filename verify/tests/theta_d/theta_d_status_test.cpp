@@ -73,11 +73,40 @@ TEST(LyapunovOperator, SolvesRandomHurwitzEquationsToRoundoffFixedAndDynamic) {
 TEST(LyapunovOperator, ConditionNumberOfDiagonalAclIsTheRatioOfEigenvalueSums) {
   const Eigen::Vector3d d(-0.1, -2.0, -7.0);
   const LyapunovOperator<3> L{Eigen::Matrix3d(d.asDiagonal())};
-  // L(E_kl) = (d_k + d_l) E_kl: L_h is diagonal with entries d_k + d_l.
+  // L(E_kl) = (d_k + d_l) E_kl: L_h is diagonal with entries d_k + d_l, so
+  // cond_1 = max |d_k + d_l| / min |d_k + d_l| = 14 / 0.2.
   EXPECT_NEAR(L.condition_number(), 14.0 / 0.2, 1e-10 * 70.0);
   EXPECT_NEAR(L.min_eigenvalue_sum(), 0.2, 1e-14);
   EXPECT_NEAR(L.max_eigenvalue_sum(), 14.0, 1e-13);
   EXPECT_EQ(L.size(), 3);
+}
+
+TEST(LyapunovOperator, ConditionNumberIsTheOneNormConditionOfTheOperatorMatrix) {
+  // Independent oracle: L_h assembled by applying T -> T A + A^T T to the symmetric basis
+  // (dense products, not the operator's sparse assembly), inverted by FullPivLU.
+  for (unsigned seed : {4u, 5u}) {
+    const int n = 4, nv = n * (n + 1) / 2;
+    const MatrixXd A = random_hurwitz(n, seed);
+    MatrixXd lh(nv, nv);
+    for (int l = 0, col = 0; l < n; ++l)
+      for (int k = 0; k <= l; ++k, ++col) {
+        MatrixXd E = MatrixXd::Zero(n, n);
+        E(k, l) = E(l, k) = 1.0;
+        const MatrixXd LE = E * A + A.transpose() * E;
+        for (int j = 0, row = 0; j < n; ++j)
+          for (int i = 0; i <= j; ++i, ++row) lh(row, col) = LE(i, j);
+      }
+    const MatrixXd inv = Eigen::FullPivLU<MatrixXd>(lh).inverse();
+    const double cond1 = lh.cwiseAbs().colwise().sum().maxCoeff() * inv.cwiseAbs().colwise().sum().maxCoeff();
+    const LyapunovOperator<> L(A);
+    EXPECT_NEAR(L.condition_number(), cond1, 1e-10 * cond1);
+    EXPECT_LE((L.inverse_matrix() - inv).norm(), 1e-12 * inv.norm());
+    // cond_2 / nv <= cond_1 <= nv cond_2
+    const Eigen::VectorXd sv = Eigen::JacobiSVD<MatrixXd>(lh).singularValues();
+    const double cond2 = sv(0) / sv(nv - 1);
+    EXPECT_LE(L.condition_number(), nv * cond2 * (1 + 1e-12));
+    EXPECT_GE(L.condition_number(), cond2 / nv * (1 - 1e-12));
+  }
 }
 
 TEST(LyapunovOperator, RejectsNonHurwitzNearSingularAndMalformedAcl) {

@@ -1,0 +1,259 @@
+// Unit tests of the structured online path of ThetaDController (theta_d.hpp, "Structured
+// path"): the model's structure declaration is true, synthesis finds the structure, and the
+// structured u and P equal the general dense recursion (exploit_structure = false) to
+// rounding, for the RLV (ScheduledG, costate rows) and a ConstantR model with g~ != 0.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 false positive in Eigen rcond (CareSolver<9>)
+#pragma GCC diagnostic ignored "-Wrestrict"  // GCC 12 false positive on "literal" + std::string at -O3
+#endif
+#include <gtest/gtest.h>
+#include <gmock/gmock.h>
+
+#include <Eigen/Dense>
+
+#include <cmath>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+#include <string>
+
+#include "test_models.hpp"
+#include "thetad/rlv_model.hpp"
+#include "thetad/theta_d.hpp"
+
+namespace {
+
+using thetad::ControlStatus;
+using thetad::RlvAttitudeModel;
+using thetad::ThetaDController;
+constexpr double kDeg = std::numbers::pi / 180.0;
+
+// A random symmetric positive definite inertia of RLV size (1e6..5e6, products of inertia).
+Eigen::Matrix3d random_inertia(std::mt19937& rng) {
+  std::uniform_real_distribution<double> diag(1e6, 6e6), off(-1e5, 1e5);
+  Eigen::Matrix3d I;
+  I << diag(rng), off(rng), off(rng), 0, diag(rng), off(rng), 0, 0, diag(rng);
+  I(1, 0) = I(0, 1);
+  I(2, 0) = I(0, 2);
+  I(2, 1) = I(1, 2);
+  return I;
+}
+
+struct RlvSample {
+  Eigen::Matrix3d inertia;
+  Eigen::Vector3d attitude;
+  RlvAttitudeModel::StateVector x;
+  double t;
+};
+
+RlvSample random_rlv_sample(std::mt19937& rng, double theta_lo = 70.0, double theta_hi = 88.0) {
+  std::uniform_real_distribution<double> th(theta_lo * kDeg, theta_hi * kDeg), small(-0.2, 0.2),
+      rate(-0.05, 0.05), time(0.0, 200.0);
+  RlvSample s;
+  s.inertia = random_inertia(rng);
+  s.attitude = Eigen::Vector3d(small(rng), th(rng), small(rng));
+  s.x = thetad::rlv_state(Eigen::Vector3d(small(rng), small(rng), small(rng)),
+                          Eigen::Vector3d(rate(rng), rate(rng), rate(rng)),
+                          Eigen::Vector3d(small(rng), small(rng), small(rng)));
+  s.t = time(rng);
+  return s;
+}
+
+thetad::RlvDesignParameters rlv_params(int K, double k, double a) {
+  thetad::RlvDesignParameters p;
+  p.terms = K;
+  p.k.assign(static_cast<std::size_t>(K), k);
+  p.a.assign(static_cast<std::size_t>(K), a);
+  return p;
+}
+
+TEST(RlvModel, FVariesOnlyInItsDeclaredBlockAtRandomStates) {
+  const thetad::RlvDesignParameters p;
+  const auto design = thetad::make_rlv_design(p);
+  RlvAttitudeModel model = thetad::make_rlv_model(p);
+  const thetad::SdcVariation v = model.f_variation();
+  ASSERT_EQ(v.rows, (std::vector<int>{3, 4, 5, 6, 7, 8}));
+  ASSERT_EQ(v.cols, (std::vector<int>{3, 4, 5}));
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> angle(-3.2, 3.2), big(-5.0, 5.0);
+  int outside_checked = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    // any attitude (including through the vertical) and inertia, large rates and errors
+    model.set_inertia(random_inertia(rng));
+    model.set_sensed_attitude(Eigen::Vector3d(angle(rng), trial % 50 == 0 ? 90.0 * kDeg : angle(rng), angle(rng)));
+    RlvAttitudeModel::StateVector x;
+    for (int i = 0; i < 9; ++i) x(i) = big(rng);
+    RlvAttitudeModel::StateMatrix F;
+    model.F(x, big(rng), F);
+    const RlvAttitudeModel::StateMatrix At = F - design.A0;
+    for (int j = 0; j < 9; ++j)
+      for (int i = 0; i < 9; ++i) {
+        const bool in_block = i >= 3 && j >= 3 && j <= 5;
+        if (!in_block) {
+          ASSERT_EQ(At(i, j), 0.0) << "F - A0 nonzero outside the declared block at (" << i << "," << j << ")";
+          ++outside_checked;
+        }
+      }
+    EXPECT_GT((At.block<6, 3>(3, 3).cwiseAbs().maxCoeff()), 0.0);  // the block does vary
+  }
+  EXPECT_EQ(outside_checked, 500 * (81 - 18));
+}
+
+TEST(ThetaDStructure, RlvSynthesisFindsTheOmegaBlockTheGSupportAndCostateRows) {
+  const auto p = rlv_params(2, 1.0, 0.01);
+  const ThetaDController<RlvAttitudeModel> c(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
+  const thetad::ThetaDStructure& s = c.structure();
+  EXPECT_TRUE(s.f_block);
+  EXPECT_EQ(s.f_rows, 6);
+  EXPECT_EQ(s.f_cols, 3);
+  EXPECT_TRUE(s.g_support);
+  EXPECT_EQ(s.support, 3);  // G = blockdiag(0, G_w, 0)
+  EXPECT_TRUE(s.costate_rows);
+
+  auto d = thetad::make_rlv_design(p);
+  d.exploit_structure = false;
+  const ThetaDController<RlvAttitudeModel> g(thetad::make_rlv_model(p), d);
+  EXPECT_FALSE(g.structure().f_block);
+  EXPECT_FALSE(g.structure().g_support);
+  EXPECT_FALSE(g.structure().costate_rows);
+  EXPECT_EQ(g.structure().support, 9);
+}
+
+// The structured and the general controller are fed the same (x, t, inertia, attitude).
+template <class Model>
+void set_sample(ThetaDController<Model>& c, const RlvSample& s) {
+  c.model().set_inertia(s.inertia);
+  c.model().set_sensed_attitude(s.attitude);
+}
+
+TEST(ThetaDStructure, StructuredUAndPEqualTheGeneralPathAtRandomRlvStatesForKOneToFour) {
+  std::mt19937 rng(5);
+  for (int K = 1; K <= 4; ++K) {
+    for (const double k : {0.0, 0.7, 1.0}) {  // k_i != 0: eps_i(t) < 1
+      const auto p = rlv_params(K, k, 0.03);
+      auto dg = thetad::make_rlv_design(p);
+      dg.exploit_structure = false;
+      ThetaDController<RlvAttitudeModel> cs(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
+      ThetaDController<RlvAttitudeModel> cg(thetad::make_rlv_model(p), dg);
+      ASSERT_TRUE(cs.structure().costate_rows);
+      double worst_u = 0.0, worst_p = 0.0;
+      for (int trial = 0; trial < 30; ++trial) {
+        const RlvSample s = random_rlv_sample(rng);
+        set_sample(cs, s);
+        set_sample(cg, s);
+        Eigen::Vector3d us, ug;
+        RlvAttitudeModel::StateMatrix Ps, Pg;
+        ASSERT_EQ(cs.control(s.x, s.t, us), ControlStatus::Ok);
+        ASSERT_EQ(cg.control(s.x, s.t, ug), ControlStatus::Ok);
+        ASSERT_EQ(cs.gain(s.x, s.t, Ps), ControlStatus::Ok);
+        ASSERT_EQ(cg.gain(s.x, s.t, Pg), ControlStatus::Ok);
+        ASSERT_GT(ug.norm(), 0.0);
+        worst_u = std::max(worst_u, (us - ug).norm() / ug.norm());
+        worst_p = std::max(worst_p, (Ps - Pg).norm() / Pg.norm());
+        // and the structured u is -I G_w (P x)_omega with its own full P (gain path)
+        const Eigen::Vector3d u_from_p = -(s.inertia * (cs.model().g_omega() * (Ps * s.x).segment<3>(3)));
+        worst_u = std::max(worst_u, (us - u_from_p).norm() / ug.norm());
+      }
+      EXPECT_LE(worst_u, 1e-12) << "K = " << K << ", k = " << k;
+      EXPECT_LE(worst_p, 1e-12) << "K = " << K << ", k = " << k;
+    }
+  }
+}
+
+template <int N, int M>
+void expect_block_model_structured_equals_general(unsigned seed) {
+  using Model = thetad::test::BlockSdcModel<N, M>;
+  const Model model(seed);
+  std::mt19937 rng(seed + 100);
+  std::uniform_real_distribution<double> small(-0.3, 0.3), time(0.0, 20.0);
+  for (int K = 1; K <= 4; ++K) {
+    auto ds = model.design(K, 0.8, 0.1);
+    auto dg = ds;
+    dg.exploit_structure = false;
+    ThetaDController<Model> cs(model, ds), cg(model, dg);
+    ASSERT_TRUE(cs.structure().f_block);
+    EXPECT_EQ(cs.structure().f_rows, 3);
+    EXPECT_EQ(cs.structure().f_cols, 2);
+    ASSERT_TRUE(cs.structure().g_support);
+    EXPECT_EQ(cs.structure().support, 4);
+    EXPECT_FALSE(cs.structure().costate_rows);  // ConstantR: B(x) varies, u needs all of P x
+    double worst_u = 0.0, worst_p = 0.0;
+    for (int trial = 0; trial < 20; ++trial) {
+      typename Model::StateVector x(6);
+      for (int i = 0; i < 6; ++i) x(i) = small(rng);
+      if (trial % 2 == 0) x(1) = 0.0;  // g~ = 0: W_1 lives on the vech entries touching c
+      const double t = time(rng);
+      typename Model::InputVector us(2), ug(2);
+      typename Model::StateMatrix Ps(6, 6), Pg(6, 6);
+      ASSERT_EQ(cs.control(x, t, us), ControlStatus::Ok);
+      ASSERT_EQ(cg.control(x, t, ug), ControlStatus::Ok);
+      ASSERT_EQ(cs.gain(x, t, Ps), ControlStatus::Ok);
+      ASSERT_EQ(cg.gain(x, t, Pg), ControlStatus::Ok);
+      worst_u = std::max(worst_u, (us - ug).norm() / ug.norm());
+      worst_p = std::max(worst_p, (Ps - Pg).norm() / Pg.norm());
+    }
+    EXPECT_LE(worst_u, 1e-12) << "K = " << K;
+    EXPECT_LE(worst_p, 1e-12) << "K = " << K;
+  }
+}
+
+TEST(ThetaDStructure, ConstantRBlockModelStructuredEqualsGeneralFixedSize) {
+  expect_block_model_structured_equals_general<6, 2>(21);
+}
+
+TEST(ThetaDStructure, ConstantRBlockModelStructuredEqualsGeneralDynamicSize) {
+  expect_block_model_structured_equals_general<Eigen::Dynamic, Eigen::Dynamic>(22);
+}
+
+TEST(ThetaDStructure, A0DisagreeingWithFOutsideTheBlockFallsBackToTheDenseATilde) {
+  using Model = thetad::test::BlockSdcModel<6, 2>;
+  const Model model(31);
+  auto ds = model.design(2, 0.0, 0.0);
+  ds.A0(0, 0) -= 0.25;  // A~ = F - A0 now has an entry outside the declared block
+  auto dg = ds;
+  dg.exploit_structure = false;
+  ThetaDController<Model> cs(model, ds), cg(model, dg);
+  EXPECT_FALSE(cs.structure().f_block);
+  EXPECT_TRUE(cs.structure().g_support);  // still valid: G0 does not involve A0
+  Model::StateVector x = Model::StateVector::Constant(0.1);
+  Model::StateMatrix Ps, Pg;
+  ASSERT_EQ(cs.gain(x, 1.0, Ps), ControlStatus::Ok);
+  ASSERT_EQ(cg.gain(x, 1.0, Pg), ControlStatus::Ok);
+  EXPECT_LE((Ps - Pg).norm(), 1e-12 * Pg.norm());
+  EXPECT_GT((Ps - cs.T0()).norm(), 1e-3 * Pg.norm());  // the A0(0,0) shift is in the series
+}
+
+TEST(ThetaDStructure, MalformedStructureDeclarationIsRejectedNamingTheHook) {
+  using Model = thetad::test::BlockSdcModel<6, 2>;
+  for (const auto& [rows, cols] : {std::pair<std::vector<int>, std::vector<int>>{{2, 1}, {0}},
+                                   {{1}, {0, 6}},
+                                   {{-1}, {0}},
+                                   {{1}, {3, 3}}}) {
+    const Model model(41, rows, cols);
+    try {
+      ThetaDController<Model> c(model, model.design(1, 0.0, 0.0));
+      ADD_FAILURE() << "no exception";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("f_variation()"));
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("strictly increasing"));
+    }
+  }
+}
+
+TEST(ThetaDStructure, RlvControlAfterGainKeepsTheFullLastTermOfGain) {
+  // control() on the costate-rows path forms only rows of T_K; T(K) stays that of gain().
+  const auto p = rlv_params(2, 0.0, 0.0);
+  ThetaDController<RlvAttitudeModel> c(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
+  std::mt19937 rng(3);
+  const RlvSample s = random_rlv_sample(rng);
+  set_sample(c, s);
+  RlvAttitudeModel::StateMatrix P;
+  ASSERT_EQ(c.gain(s.x, s.t, P), ControlStatus::Ok);
+  const RlvAttitudeModel::StateMatrix T2 = c.T(2);
+  Eigen::Vector3d u;
+  ASSERT_EQ(c.control(s.x, s.t, u), ControlStatus::Ok);
+  EXPECT_EQ((c.T(2) - T2).norm(), 0.0);
+  EXPECT_LE((P - c.T0() - c.T(1) - c.T(2)).norm(), 1e-14 * P.norm());
+}
+
+}  // namespace
