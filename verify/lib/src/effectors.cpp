@@ -74,6 +74,11 @@ AllocationResult allocate(const EffectivenessMatrix& B, const Eigen::Vector3d& t
 }
 
 bool ActuatorBank::step(const EffectorVector& command, double h) noexcept {
+  if (h != decay_h_ || lag != decay_lag_) {
+    for (int j = 0; j < kNumEffectors; ++j) decay_[j] = std::exp(-h / lag[j]);
+    decay_h_ = h;
+    decay_lag_ = lag;
+  }
   bool limited = false;
   for (int j = 0; j < kNumEffectors; ++j) {
     if (locked[j]) {
@@ -83,7 +88,7 @@ bool ActuatorBank::step(const EffectorVector& command, double h) noexcept {
     const double c = std::clamp(command[j], lo[j], hi[j]);
     if (c != command[j]) limited = true;
     // exact first-order-lag response over h, then the rate limit
-    const double target = c + (position[j] - c) * std::exp(-h / lag[j]);
+    const double target = c + (position[j] - c) * decay_[j];
     double d = target - position[j];
     const double dmax = rate[j] * h;
     if (d > dmax) {

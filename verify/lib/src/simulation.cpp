@@ -249,17 +249,30 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
 
   const double tr_lo = sc.criteria.thrust_reduction_window_s.lo, tr_hi = sc.criteria.thrust_reduction_window_s.hi;
 
+  // Table positions: the trajectory table at the current tau (located once per step,
+  // at the step's end, and reused by the next controller cycle and step start), and
+  // the guidance table at the current relative velocity.
+  Table::Point at_tau = veh.trajectory.locate(tau);
+  Table::Point at_v{};
+  Eigen::Quaterniond q_cmd = Eigen::Quaterniond::Identity();
+  // Truth inertia (dispersed) at the current tau with its factorization: the end of
+  // one RK4 step is the start of the next.
+  const Eigen::Vector4d& is = draw.inertia_scale;
+  FactoredInertia I_start(scaled_inertia(veh.inertia(at_tau), is)), I_mid, I_end;
+
   while (tau < veh.tau_meco_s && t < kMaxTime) {
     // ---------------- controller cycle (50 Hz, zero-order hold) ----------------
-    const double v_rel = veh.trajectory(kVelocity, tau);
-    const double qbar = veh.trajectory(kQbar, tau);
-    const double thrust_full = veh.trajectory(kThrustFull, tau);
+    const double v_rel = veh.trajectory.at(kVelocity, at_tau);
+    const double qbar = veh.trajectory.at(kQbar, at_tau);
+    const double thrust_full = veh.trajectory.at(kThrustFull, at_tau);
     ppo_active = sc.power_pack_out && t >= sc.power_pack_out->time_s;
     throttle = throttle_at(t);
     {
-      euler_cmd = Eigen::Vector3d(veh.guidance(kRollCmd, v_rel), veh.guidance(kPitchCmd, v_rel), veh.guidance(kYawCmd, v_rel)) * kDeg;
+      at_v = veh.guidance.locate(v_rel, at_v);
+      euler_cmd = Eigen::Vector3d(veh.guidance.at(kRollCmd, at_v), veh.guidance.at(kPitchCmd, at_v),
+                                  veh.guidance.at(kYawCmd, at_v)) * kDeg;
       if (t == 0.0) euler_cmd = cmd0;
-      const Eigen::Quaterniond q_cmd = quaternion_from_euler_321(euler_cmd);
+      q_cmd = quaternion_from_euler_321(euler_cmd);  // held over the control period
       // sensors
       Eigen::Vector3d att_noise = Eigen::Vector3d::Zero(), rate_noise = Eigen::Vector3d::Zero();
       if (sc.sensors.attitude_noise_deg > 0) {
@@ -276,7 +289,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       in.euler_sensed = sensed_euler;
       in.euler_cmd = euler_cmd;
       in.rate_sensed = body.omega + rate_bias + rate_noise;
-      in.inertia = veh.inertia(tau);  // believed: nominal table
+      in.inertia = veh.inertia(at_tau);  // believed: nominal table
       in.velocity = v_rel;
       const auto c0 = std::chrono::steady_clock::now();
       const bool ok = controller->step(in, u_cmd);
@@ -352,12 +365,11 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       const double thr = throttle_at(t);
       const double dtau = thr * h;
       const double tau_mid = tau0 + 0.5 * dtau, tau1 = tau0 + dtau;
-      const Eigen::Vector4d& is = draw.inertia_scale;
-      InertiaSamples in;
-      in.start = scaled_inertia(veh.inertia(tau0), is);
-      in.mid = scaled_inertia(veh.inertia(tau_mid), is);
-      in.end = scaled_inertia(veh.inertia(tau1), is);
-      in.rate = scaled_inertia(veh.inertia_slope(tau_mid), is) * thr;
+      const Table::Point at_mid = veh.trajectory.locate(tau_mid, at_tau);
+      const Table::Point at_end = veh.trajectory.locate(tau1, at_mid);
+      I_mid.set(scaled_inertia(veh.inertia(at_mid), is));
+      I_end.set(scaled_inertia(veh.inertia(at_end), is));
+      const Eigen::Matrix3d I_rate = scaled_inertia(veh.inertia_slope(at_mid), is) * thr;
 
       // effectors (locks applied by time)
       for (const auto& lk : sc.locks) {
@@ -369,25 +381,26 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       const bool limited = act.step(delta_cmd, h);
       if (limited || saturated_cycle) m.saturation_time_s += h;
 
-      const double qbar_s = veh.trajectory(kQbar, tau_mid);
-      const double thrust = thr * veh.trajectory(kThrustFull, tau_mid);
+      const double qbar_s = veh.trajectory.at(kQbar, at_mid);
+      const double thrust = thr * veh.trajectory.at(kThrustFull, at_mid);
       const EffectivenessMatrix B_true = effectiveness(veh, qbar_s, 0.25 * thrust, draw.effectiveness_scale);
       achieved = B_true * act.position;
 
       // thrust-line offset from the CG: nominal vertical offset + dispersed CG offset
-      Eigen::Vector3d tau_dist(0.0, thrust * (veh.trajectory(kThrustZOffset, tau_mid) + draw.cg_z), -thrust * draw.cg_y);
+      Eigen::Vector3d tau_dist(0.0, thrust * (veh.trajectory.at(kThrustZOffset, at_mid) + draw.cg_z), -thrust * draw.cg_y);
       // aerodynamic incidence from attitude error and wind (nominal trajectory flown at zero incidence)
-      const double V = veh.trajectory(kVelocity, tau_mid);
+      const double V = veh.trajectory.at(kVelocity, at_mid);
       if (qbar_s > 0.0 && V > 1.0) {
-        const Eigen::Quaterniond q_cmd_now = quaternion_from_euler_321(euler_cmd);
-        const Eigen::Vector3d v_air = V * (q_cmd_now * Eigen::Vector3d::UnitX()) -
-                                      wind_at(sc.winds, t, veh.trajectory(kAltitude, tau_mid), veh.max_q_time_s);
+        const Eigen::Vector3d v_air = V * (q_cmd * Eigen::Vector3d::UnitX()) -
+                                      wind_at(sc.winds, t, veh.trajectory.at(kAltitude, at_mid), veh.max_q_time_s);
         const Eigen::Vector3d vb = body.q.conjugate() * v_air;
         const double alpha = std::atan2(vb.z(), vb.x());
         const double beta = std::atan2(vb.y(), std::hypot(vb.x(), vb.z()));
         tau_dist += qbar_s * Eigen::Vector3d(veh.roll_per_beta_m3 * beta, veh.pitch_per_alpha_m3 * alpha, veh.yaw_per_beta_m3 * beta);
       }
-      rk4_step(body, achieved + tau_dist, in, h);
+      rk4_step(body, achieved + tau_dist, I_start, I_mid, I_end, I_rate, h);
+      I_start = I_end;
+      at_tau = at_end;
       tau = tau1;
       t += h;
       for (int i = 0; i < 3; ++i) ach_err_sq[static_cast<std::size_t>(i)] += (u_applied[i] - achieved[i]) * (u_applied[i] - achieved[i]) * h;
@@ -405,8 +418,8 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       for (int i = 0; i < 3; ++i) row[c++] = u_cmd[i];
       for (int i = 0; i < 3; ++i) row[c++] = achieved[i];
       for (int j = 0; j < kNumEffectors; ++j) row[c++] = j < kNumAeroSurfaces ? act.position[j] * kRad2Deg : act.position[j];
-      row[c++] = veh.trajectory(kQbar, tau);
-      row[c++] = veh.trajectory(kVelocity, tau);
+      row[c++] = veh.trajectory.at(kQbar, at_tau);
+      row[c++] = veh.trajectory.at(kVelocity, at_tau);
       row[c++] = throttle;
       if (compare) {
         row[c++] = sigma_td;

@@ -5,12 +5,21 @@
 
 namespace thetad::verify {
 
+namespace {
+
+inline Eigen::Vector3d angular_acceleration(const FactoredInertia& I, const Eigen::Matrix3d& Idot,
+                                            const Eigen::Vector3d& omega, const Eigen::Vector3d& torque) noexcept {
+  const Eigen::Vector3d h = I.I * omega;
+  const Eigen::Vector3d rhs = torque - omega.cross(h) - Idot * omega;
+  return I.ldlt.solve(rhs);
+}
+
+}  // namespace
+
 Eigen::Vector3d angular_acceleration(const Eigen::Matrix3d& I, const Eigen::Matrix3d& Idot,
                                      const Eigen::Vector3d& omega, const Eigen::Vector3d& torque) noexcept {
-  const Eigen::Vector3d h = I * omega;
-  const Eigen::Vector3d rhs = torque - omega.cross(h) - Idot * omega;
   // I is symmetric positive definite: LDLT on a fixed-size 3x3 does not allocate.
-  return I.ldlt().solve(rhs);
+  return angular_acceleration(FactoredInertia(I), Idot, omega, torque);
 }
 
 namespace {
@@ -31,7 +40,7 @@ inline Eigen::Vector4d quat_rate(const Eigen::Vector4d& q, const Eigen::Vector3d
                                qw * w[2] + qx * w[1] - qy * w[0]);
 }
 
-inline Deriv deriv(const Eigen::Vector4d& q, const Eigen::Vector3d& w, const Eigen::Matrix3d& I,
+inline Deriv deriv(const Eigen::Vector4d& q, const Eigen::Vector3d& w, const FactoredInertia& I,
                    const Eigen::Matrix3d& Idot, const Eigen::Vector3d& tau) {
   return {quat_rate(q, w), angular_acceleration(I, Idot, w, tau)};
 }
@@ -39,12 +48,17 @@ inline Deriv deriv(const Eigen::Vector4d& q, const Eigen::Vector3d& w, const Eig
 }  // namespace
 
 void rk4_step(RigidBodyState& s, const Eigen::Vector3d& torque, const InertiaSamples& in, double h) noexcept {
+  rk4_step(s, torque, FactoredInertia(in.start), FactoredInertia(in.mid), FactoredInertia(in.end), in.rate, h);
+}
+
+void rk4_step(RigidBodyState& s, const Eigen::Vector3d& torque, const FactoredInertia& start,
+              const FactoredInertia& mid, const FactoredInertia& end, const Eigen::Matrix3d& rate, double h) noexcept {
   const Eigen::Vector4d q0 = qcoeffs(s.q);
   const Eigen::Vector3d w0 = s.omega;
-  const Deriv k1 = deriv(q0, w0, in.start, in.rate, torque);
-  const Deriv k2 = deriv(q0 + 0.5 * h * k1.qdot, w0 + 0.5 * h * k1.wdot, in.mid, in.rate, torque);
-  const Deriv k3 = deriv(q0 + 0.5 * h * k2.qdot, w0 + 0.5 * h * k2.wdot, in.mid, in.rate, torque);
-  const Deriv k4 = deriv(q0 + h * k3.qdot, w0 + h * k3.wdot, in.end, in.rate, torque);
+  const Deriv k1 = deriv(q0, w0, start, rate, torque);
+  const Deriv k2 = deriv(q0 + 0.5 * h * k1.qdot, w0 + 0.5 * h * k1.wdot, mid, rate, torque);
+  const Deriv k3 = deriv(q0 + 0.5 * h * k2.qdot, w0 + 0.5 * h * k2.wdot, mid, rate, torque);
+  const Deriv k4 = deriv(q0 + h * k3.qdot, w0 + h * k3.wdot, end, rate, torque);
   Eigen::Vector4d q1 = q0 + (h / 6.0) * (k1.qdot + 2.0 * k2.qdot + 2.0 * k3.qdot + k4.qdot);
   s.omega = w0 + (h / 6.0) * (k1.wdot + 2.0 * k2.wdot + 2.0 * k3.wdot + k4.wdot);
   q1.normalize();

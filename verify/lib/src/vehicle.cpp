@@ -46,6 +46,51 @@ double Table::slope(int column, double x) const noexcept {
   return (c[i + 1] - c[i]) / (x_[i + 1] - x_[i]);
 }
 
+Table::Point Table::locate(double x, const Point& hint) const noexcept {
+  Point p;
+  if (!(x > x_.front())) return p;  // side -1 (also NaN, as operator() returns the front)
+  const std::size_t last = x_.size() - 1;
+  if (x >= x_.back()) {
+    p.side = 1;
+    p.i = last - 1;
+    return p;
+  }
+  // x_front < x < x_back: walk from the hint to the segment with x_i <= x < x_{i+1}
+  // (the one upper_bound finds in segment()); binary search if the hint is far off.
+  std::size_t i = std::min(hint.i, last - 1);
+  if (!(x >= x_[i] && x < x_[i + 1])) {
+    if (i + 2 <= last && x >= x_[i + 1] && x < x_[i + 2]) {
+      ++i;
+    } else {
+      i = segment(x);
+    }
+  }
+  p.side = 0;
+  p.i = i;
+  p.f = (x - x_[i]) / (x_[i + 1] - x_[i]);
+  return p;
+}
+
+Table::Point Table::locate(double x) const noexcept { return locate(x, Point{}); }
+
+Eigen::Matrix3d Vehicle::inertia(const Table::Point& p) const noexcept {
+  Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
+  I(0, 0) = trajectory.at(kIxx, p);
+  I(1, 1) = trajectory.at(kIyy, p);
+  I(2, 2) = trajectory.at(kIzz, p);
+  I(0, 2) = I(2, 0) = -trajectory.at(kIxz, p);
+  return I;
+}
+
+Eigen::Matrix3d Vehicle::inertia_slope(const Table::Point& p) const noexcept {
+  Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
+  I(0, 0) = trajectory.slope_at(kIxx, p);
+  I(1, 1) = trajectory.slope_at(kIyy, p);
+  I(2, 2) = trajectory.slope_at(kIzz, p);
+  I(0, 2) = I(2, 0) = -trajectory.slope_at(kIxz, p);
+  return I;
+}
+
 Eigen::Matrix3d Vehicle::inertia(double tau) const noexcept {
   Eigen::Matrix3d I = Eigen::Matrix3d::Zero();
   I(0, 0) = trajectory(kIxx, tau);

@@ -51,6 +51,12 @@ struct ActuatorBank {
   /// Advances by h toward `command`; returns true if any effector is at a position
   /// or rate limit during the step.
   bool step(const EffectorVector& command, double h) noexcept;
+
+ private:
+  // exp(-h / lag_j), recomputed only when h or a time constant changed
+  EffectorVector decay_ = EffectorVector::Zero();
+  EffectorVector decay_lag_ = EffectorVector::Zero();
+  double decay_h_ = -1.0;
 };
 
 }  // namespace thetad::verify

@@ -32,6 +32,20 @@ struct InertiaSamples {
   static InertiaSamples constant(const Eigen::Matrix3d& I) { return {I, I, I, Eigen::Matrix3d::Zero()}; }
 };
 
+/// An inertia tensor with its LDLT factorization, computed once and shared by
+/// every derivative evaluation that uses it (RK4's two mid-step stages; the end of
+/// one step is the start of the next). Fixed size: no heap allocation.
+struct FactoredInertia {
+  Eigen::Matrix3d I;
+  Eigen::LDLT<Eigen::Matrix3d> ldlt;
+  FactoredInertia() noexcept { set(Eigen::Matrix3d::Identity()); }
+  explicit FactoredInertia(const Eigen::Matrix3d& J) noexcept { set(J); }
+  void set(const Eigen::Matrix3d& J) noexcept {
+    I = J;
+    ldlt.compute(J);
+  }
+};
+
 /// omega-dot from I w-dot = tau - w x (I w) - I-dot w.
 [[nodiscard]] Eigen::Vector3d angular_acceleration(const Eigen::Matrix3d& I, const Eigen::Matrix3d& Idot,
                                                    const Eigen::Vector3d& omega, const Eigen::Vector3d& torque) noexcept;
@@ -40,6 +54,10 @@ struct InertiaSamples {
 /// the step), then the quaternion renormalized. Cost: 4 derivative evaluations,
 /// 3 3x3 solves. Global error O(h^4) for smooth I(t).
 void rk4_step(RigidBodyState& s, const Eigen::Vector3d& torque, const InertiaSamples& inertia, double h) noexcept;
+/// The same step with the inertia samples already factored (bit-identical result);
+/// `rate` is I-dot over the step.
+void rk4_step(RigidBodyState& s, const Eigen::Vector3d& torque, const FactoredInertia& start,
+              const FactoredInertia& mid, const FactoredInertia& end, const Eigen::Matrix3d& rate, double h) noexcept;
 
 /// 3-2-1 Euler angles [phi, theta, psi] of q (rad). theta in [-pi/2, pi/2]; at
 /// exactly +-90 deg phi and psi are not individually defined (gimbal lock, Eq. 24

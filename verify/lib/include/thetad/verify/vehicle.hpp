@@ -19,8 +19,20 @@ namespace thetad::verify {
 
 /// Piecewise-linear table y_j(x) with strictly increasing x. Lookup is
 /// O(log n), noexcept, allocation-free; clamped outside [x_0, x_{n-1}].
+///
+/// For many columns at one x, or a slowly moving x (the simulation's 200 Hz steps),
+/// locate() finds the segment once, starting from a hint (the previous Point: O(1)
+/// when x moved by less than one segment), and at()/slope_at() interpolate any
+/// column there. They return exactly what operator()/slope() return for that x.
 class Table {
  public:
+  /// Where x falls: segment i (x_i <= x < x_{i+1}) and fraction f in it; `side` is
+  /// -1 at or below x_0, +1 at or above x_{n-1} (clamped), 0 inside.
+  struct Point {
+    std::size_t i = 0;
+    double f = 0.0;
+    int side = -1;
+  };
   Table() = default;
   /// Throws std::invalid_argument unless x is strictly increasing and every
   /// column has x.size() entries (at least 2).
@@ -28,6 +40,22 @@ class Table {
   [[nodiscard]] double operator()(int column, double x) const noexcept;
   /// d y_column / dx of the segment containing x (0 outside the table).
   [[nodiscard]] double slope(int column, double x) const noexcept;
+  /// The Point of x; `hint` (a previous Point) only speeds up the search.
+  [[nodiscard]] Point locate(double x, const Point& hint) const noexcept;
+  [[nodiscard]] Point locate(double x) const noexcept;
+  /// Column value at p: equals operator()(column, x) for the x p was located at.
+  [[nodiscard]] double at(int column, const Point& p) const noexcept {
+    const auto& c = cols_[static_cast<std::size_t>(column)];
+    if (p.side < 0) return c.front();
+    if (p.side > 0) return c.back();
+    return c[p.i] + p.f * (c[p.i + 1] - c[p.i]);
+  }
+  /// Segment slope at p: equals slope(column, x).
+  [[nodiscard]] double slope_at(int column, const Point& p) const noexcept {
+    if (p.side != 0) return 0.0;
+    const auto& c = cols_[static_cast<std::size_t>(column)];
+    return (c[p.i + 1] - c[p.i]) / (x_[p.i + 1] - x_[p.i]);
+  }
   [[nodiscard]] double x_front() const noexcept { return x_.front(); }
   [[nodiscard]] double x_back() const noexcept { return x_.back(); }
   [[nodiscard]] std::size_t size() const noexcept { return x_.size(); }
@@ -75,6 +103,9 @@ struct Vehicle {
   [[nodiscard]] Eigen::Matrix3d inertia(double tau) const noexcept;
   /// d inertia / d tau.
   [[nodiscard]] Eigen::Matrix3d inertia_slope(double tau) const noexcept;
+  /// The same at a located point of the trajectory table (no search).
+  [[nodiscard]] Eigen::Matrix3d inertia(const Table::Point& p) const noexcept;
+  [[nodiscard]] Eigen::Matrix3d inertia_slope(const Table::Point& p) const noexcept;
 };
 
 /// Default vehicle file: <data>/vehicle/x33_synthetic.toml.
