@@ -17,6 +17,9 @@
 #include <Eigen/SVD>
 
 #include <cmath>
+#include <mutex>
+#include <string>
+#include <vector>
 
 namespace thetad::verify {
 
@@ -52,6 +55,8 @@ class RlvFlight final : public FlightController {
     return es.eigenvalues().cwiseAbs().maxCoeff();
   }
 
+  std::unique_ptr<FlightController> clone() const override { return std::make_unique<RlvFlight>(*this); }
+
  private:
   Law ctl_;
   Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
@@ -69,6 +74,8 @@ class PidFlight final : public FlightController {
     const Eigen::Vector3d e = rlv_error_angles(in.euler_sensed, in.euler_cmd);
     return pid_.control(e, in.rate_sensed, in.velocity, torque) == reference::PidStatus::Ok;
   }
+
+  std::unique_ptr<FlightController> clone() const override { return std::make_unique<PidFlight>(*this); }
 
  private:
   reference::GainScheduledPid pid_;
@@ -121,8 +128,10 @@ std::filesystem::path default_pid_file() { return std::filesystem::path(THETAD_D
 
 std::size_t pid_table_value_count(const std::filesystem::path& file) { return load_pid_file(file).table.value_count(); }
 
-std::unique_ptr<FlightController> make_controller(ControllerKind kind, const std::filesystem::path& design_file,
-                                                  double dt) {
+namespace {
+
+std::unique_ptr<FlightController> build_controller(ControllerKind kind, const std::filesystem::path& design_file,
+                                                   double dt) {
   switch (kind) {
     case ControllerKind::ThetaD:
     case ControllerKind::Lqr: {
@@ -152,6 +161,44 @@ std::unique_ptr<FlightController> make_controller(ControllerKind kind, const std
     }
   }
   throw InputError("unknown controller kind");
+}
+
+// Process-wide cache of synthesized controllers (see make_controller).
+struct CachedController {
+  ControllerKind kind{};
+  double dt = 0;
+  std::string file;
+  std::uintmax_t size = 0;
+  std::filesystem::file_time_type mtime{};
+  std::shared_ptr<const FlightController> prototype;
+};
+
+std::mutex g_cache_mutex;
+std::vector<CachedController> g_cache;
+
+}  // namespace
+
+std::unique_ptr<FlightController> make_controller(ControllerKind kind, const std::filesystem::path& design_file,
+                                                  double dt) {
+  const std::filesystem::path file =
+      kind == ControllerKind::Pid ? default_pid_file() : (design_file.empty() ? default_design_file() : design_file);
+  std::error_code ec1, ec2;
+  const auto size = std::filesystem::file_size(file, ec1);
+  const auto mtime = std::filesystem::last_write_time(file, ec2);
+  if (ec1 || ec2) return build_controller(kind, design_file, dt);  // the build reports the error
+  const std::string key = file.lexically_normal().string();
+  {
+    const std::lock_guard<std::mutex> lock(g_cache_mutex);
+    for (const auto& c : g_cache) {
+      if (c.kind == kind && c.dt == dt && c.file == key && c.size == size && c.mtime == mtime) return c.prototype->clone();
+    }
+  }
+  std::shared_ptr<const FlightController> proto = build_controller(kind, design_file, dt);
+  {
+    const std::lock_guard<std::mutex> lock(g_cache_mutex);
+    g_cache.push_back(CachedController{kind, dt, key, size, mtime, proto});
+  }
+  return proto->clone();
 }
 
 }  // namespace thetad::verify

@@ -12,8 +12,12 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <memory>
+#include <mutex>
 #include <numbers>
 #include <random>
+#include <string>
+#include <vector>
 
 namespace thetad::verify {
 
@@ -154,11 +158,41 @@ double round9(double v) {
 
 nlohmann::json arr3(const std::array<double, 3>& a) { return nlohmann::json::array({round9(a[0]), round9(a[1]), round9(a[2])}); }
 
+/// load_vehicle once per process and file: cached by path, size and modification
+/// time (a changed file is read again). Thread-safe; a failed load is not cached.
+std::shared_ptr<const Vehicle> cached_vehicle(const std::filesystem::path& file) {
+  struct Entry {
+    std::string file;
+    std::uintmax_t size = 0;
+    std::filesystem::file_time_type mtime{};
+    std::shared_ptr<const Vehicle> vehicle;
+  };
+  static std::mutex mutex;
+  static std::vector<Entry> cache;
+  std::error_code ec1, ec2;
+  const auto size = std::filesystem::file_size(file, ec1);
+  const auto mtime = std::filesystem::last_write_time(file, ec2);
+  if (ec1 || ec2) return std::make_shared<const Vehicle>(load_vehicle(file));  // reports the error
+  const std::string key = file.lexically_normal().string();
+  {
+    const std::lock_guard<std::mutex> lock(mutex);
+    for (const auto& e : cache) {
+      if (e.file == key && e.size == size && e.mtime == mtime) return e.vehicle;
+    }
+  }
+  auto v = std::make_shared<const Vehicle>(load_vehicle(file));
+  const std::lock_guard<std::mutex> lock(mutex);
+  cache.push_back(Entry{key, size, mtime, v});
+  return v;
+}
+
 }  // namespace
 
 RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   opt.validate();
-  const Vehicle veh = load_vehicle(opt.vehicle_dir.empty() ? default_vehicle_file() : opt.vehicle_dir / "x33_synthetic.toml");
+  const std::shared_ptr<const Vehicle> vehicle =
+      cached_vehicle(opt.vehicle_dir.empty() ? default_vehicle_file() : opt.vehicle_dir / "x33_synthetic.toml");
+  const Vehicle& veh = *vehicle;
   const double dt_ctrl = 1.0 / kControlRate;
   const int n_sub = static_cast<int>(std::lround(opt.sim_rate_hz / kControlRate));
   const double h = dt_ctrl / n_sub;

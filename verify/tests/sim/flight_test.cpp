@@ -170,12 +170,15 @@ TEST(Flight, ThetaDTorquesAreCloserToSdreThanLqrAfterThePitchOver) {
 
 // The integration loop allocates nothing: a run 1.7 times longer (PPO at 30 s: 345 s
 // against 200 s) makes exactly as many heap allocations (all of them in the set-up).
+// The vehicle and the synthesized controller are cached per process on first use
+// (controllers.hpp), so one unmeasured run fills the caches first.
 TEST(Flight, TheSimulationLoopDoesNotAllocate) {
   auto count = [](const char* id, ControllerKind k) {
     RunOptions o;
     o.controller = k;
     o.record_history = false;
     const Scenario s = find_scenario(catalog(), id);
+    (void)run_scenario(s, o);  // warm the process-wide caches
     const long before = thetad::test::allocation_count();
     const RunResult r = run_scenario(s, o);
     const long n = thetad::test::allocation_count() - before;

@@ -41,11 +41,17 @@ class FlightController {
   /// P(x,t) of the last cycle's state, for the agreement metrics (may cost a
   /// little: theta-D recomputes the series). Returns 0 where not meaningful.
   [[nodiscard]] virtual double sigma_max_p() noexcept { return 0.0; }
+  /// A copy in the current state (a fresh controller copies as fresh). Allocates.
+  [[nodiscard]] virtual std::unique_ptr<FlightController> clone() const = 0;
 };
 
 /// Builds a controller. theta-D / LQR / SDRE read the design (`design_file`, ""
 /// = data/designs/rlv_ascent.toml; LQR = the same design with K = 0); PID reads
 /// data/pid/x33_pid_gains.toml. Throws InputError for a bad file.
+/// The synthesized controller (file parse, T0 CARE, Lyapunov operator) is kept in a
+/// process-wide cache keyed by (kind, dt, file path, its size and modification time),
+/// and each call returns a clone() of it: a campaign synthesizes each controller
+/// once, not once per run. Thread-safe; a failed build is not cached.
 [[nodiscard]] std::unique_ptr<FlightController> make_controller(ControllerKind kind,
                                                                  const std::filesystem::path& design_file,
                                                                  double dt);
