@@ -102,19 +102,30 @@ Eigen::Quaterniond small_rotation(const Eigen::Vector3d& a) {
   return Eigen::Quaterniond(Eigen::AngleAxisd(n, a / n));
 }
 
-/// Wind velocity (m/s, launch NED frame, "towards") at time t, altitude h.
-Eigen::Vector3d wind_at(const std::vector<Wind>& winds, double t, double h, double max_q_time) {
-  Eigen::Vector3d w = Eigen::Vector3d::Zero();
+/// Unit vector of each wind's "from" azimuth (cos az, sin az, 0), computed once per run.
+std::vector<Eigen::Vector3d> wind_directions(const std::vector<Wind>& winds) {
+  std::vector<Eigen::Vector3d> dirs;
+  dirs.reserve(winds.size());
   for (const auto& wd : winds) {
+    // Crosswind: from the east, perpendicular to the (northward) downrange
+    const double az = wd.kind == Wind::Kind::Crosswind ? 90.0 * kDeg : wd.direction_deg * kDeg;
+    dirs.emplace_back(std::cos(az), std::sin(az), 0.0);
+  }
+  return dirs;
+}
+
+/// Wind velocity (m/s, launch NED frame, "towards") at time t, altitude h;
+/// dirs = wind_directions(winds).
+Eigen::Vector3d wind_at(const std::vector<Wind>& winds, const std::vector<Eigen::Vector3d>& dirs, double t, double h,
+                        double max_q_time) {
+  Eigen::Vector3d w = Eigen::Vector3d::Zero();
+  for (std::size_t k = 0; k < winds.size(); ++k) {
+    const Wind& wd = winds[k];
     double speed = 0.0;
-    double az = wd.direction_deg * kDeg;
     switch (wd.kind) {
       case Wind::Kind::Steady:
-        speed = wd.speed_m_s;
-        break;
       case Wind::Kind::Crosswind:
         speed = wd.speed_m_s;
-        az = 90.0 * kDeg;  // from the east: perpendicular to the (northward) downrange
         break;
       case Wind::Kind::Shear: {
         const double f = std::clamp((h - wd.altitude_start_m) / (wd.altitude_end_m - wd.altitude_start_m), 0.0, 1.0);
@@ -129,7 +140,7 @@ Eigen::Vector3d wind_at(const std::vector<Wind>& winds, double t, double h, doub
       }
     }
     // "from" azimuth az: the air moves towards az + 180 deg
-    w += -speed * Eigen::Vector3d(std::cos(az), std::sin(az), 0.0);
+    w += -speed * dirs[k];
   }
   return w;
 }
@@ -287,6 +298,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   // at the step's end, and reused by the next controller cycle and step start), and
   // the guidance table at the current relative velocity.
   Table::Point at_tau = veh.trajectory.locate(tau);
+  const std::vector<Eigen::Vector3d> wind_dirs = wind_directions(sc.winds);
   Table::Point at_v{};
   Eigen::Quaterniond q_cmd = Eigen::Quaterniond::Identity();
   // Truth inertia (dispersed) at the current tau with its factorization: the end of
@@ -426,7 +438,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       const double V = veh.trajectory.at(kVelocity, at_mid);
       if (qbar_s > 0.0 && V > 1.0) {
         const Eigen::Vector3d v_air = V * (q_cmd * Eigen::Vector3d::UnitX()) -
-                                      wind_at(sc.winds, t, veh.trajectory.at(kAltitude, at_mid), veh.max_q_time_s);
+                                      wind_at(sc.winds, wind_dirs, t, veh.trajectory.at(kAltitude, at_mid), veh.max_q_time_s);
         const Eigen::Vector3d vb = body.q.conjugate() * v_air;
         const double alpha = std::atan2(vb.z(), vb.x());
         const double beta = std::atan2(vb.y(), std::hypot(vb.x(), vb.z()));
