@@ -10,11 +10,25 @@ find_package(Catch2 2 REQUIRED)
 include(GoogleTest)
 include(Catch)
 
+# THETAD_CORE_TESTS=OFF (preset `ci`) leaves the `unit` and `spec` executables out of
+# `all` and out of ctest: ci/test runs them in its ASan+UBSan+gcov build (preset `check`)
+# instead, so no test translation unit is compiled twice on the CI machine.
+option(THETAD_CORE_TESTS "Build and register the unit tests and specs (labels unit, spec) in this tree" ON)
+
 # Aggregate targets so the sanitizer and coverage builds compile only what they run:
 #   thetad_unit_tests -- every test executable labelled `unit`
 #   thetad_core_tests -- every test executable labelled `unit` or `spec`
 add_custom_target(thetad_unit_tests)
 add_custom_target(thetad_core_tests)
+# True when a test with these labels is built and registered in this tree.
+function(_thetad_test_enabled labels out)
+  set(enabled TRUE)
+  if(NOT THETAD_CORE_TESTS AND ("unit" IN_LIST labels OR "spec" IN_LIST labels))
+    set(enabled FALSE)
+  endif()
+  set(${out} ${enabled} PARENT_SCOPE)
+endfunction()
+
 function(_thetad_register_aggregate name labels)
   if("unit" IN_LIST labels)
     add_dependencies(thetad_unit_tests ${name})
@@ -30,11 +44,19 @@ function(thetad_add_gtest name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
-  add_executable(${name} ${ARG_SOURCES})
+  _thetad_test_enabled("${ARG_LABELS}" enabled)
+  if(enabled)
+    add_executable(${name} ${ARG_SOURCES})
+  else()
+    add_executable(${name} EXCLUDE_FROM_ALL ${ARG_SOURCES})
+  endif()
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main GTest::gmock)
   target_compile_definitions(${name} PRIVATE THETAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   thetad_configure_target(${name})
   _thetad_register_aggregate(${name} "${ARG_LABELS}")
+  if(NOT enabled)
+    return()
+  endif()
   gtest_discover_tests(${name}
     DISCOVERY_TIMEOUT 60
     PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
@@ -48,11 +70,19 @@ function(thetad_add_catch_spec name)
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
   endif()
-  add_executable(${name} ${ARG_SOURCES})
+  _thetad_test_enabled("${ARG_LABELS}" enabled)
+  if(enabled)
+    add_executable(${name} ${ARG_SOURCES})
+  else()
+    add_executable(${name} EXCLUDE_FROM_ALL ${ARG_SOURCES})
+  endif()
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} thetad_catch_main)
   target_compile_definitions(${name} PRIVATE THETAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   thetad_configure_target(${name})
   _thetad_register_aggregate(${name} "${ARG_LABELS}")
+  if(NOT enabled)
+    return()
+  endif()
   catch_discover_tests(${name}
     PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
                ENVIRONMENT "THETAD_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
