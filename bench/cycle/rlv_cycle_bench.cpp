@@ -1,5 +1,6 @@
 // Per-control-cycle cost on the paper's RLV (n = 9, m = 3) at three ascent states, every
-// law side by side in one run (STYLE habit 8): θ-D K = 1, 2, 3; LQR with T0 only (θ-D with
+// law side by side in one run (STYLE habit 8): θ-D K = 1, 2, 3 (structured online path)
+// and K = 2 on the general dense path; LQR with T0 only (θ-D with
 // K = 0, the floor of any feedback law); SDRE by the Schur method (the reference), by the
 // matrix sign function, by Newton–Kleinman warm-started from the previous cycle; the CARE
 // solve alone; one Lyapunov-operator solve alone; and the machine's peak throughput.
@@ -68,12 +69,18 @@ void run_cycles(benchmark::State& state, Controller& c, const Sequence& seq) {
   if (bad != 0) state.SkipWithError(("control status not Ok in " + std::to_string(bad) + " cycles").c_str());
 }
 
-void bm_theta_d(benchmark::State& state, int K, double t0) {
+// structured = the default online path (RLV structure exploited); false = the general dense
+// recursion (exploit_structure = false), same u to rounding (verify/tests/theta_d/structure_test.cpp).
+void bm_theta_d(benchmark::State& state, int K, double t0, bool structured = true) {
   const auto p = params_with_terms(K);
-  thetad::ThetaDController<RlvAttitudeModel> c(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
+  auto design = thetad::make_rlv_design(p);
+  design.exploit_structure = structured;
+  thetad::ThetaDController<RlvAttitudeModel> c(thetad::make_rlv_model(p), design);
   const Sequence seq = thetad::bench::cycle_sequence(t0);
   run_cycles(state, c, seq);
-  thetad::bench::report_flops(state, thetad::bench::ThetaDFlopModel{9, 3, K, true}.cycle());
+  const bool s = c.structure().costate_rows;  // K = 0 has no series: the general count applies
+  const auto model = s ? thetad::bench::ThetaDFlopModel::rlv_structured(K) : thetad::bench::ThetaDFlopModel{9, 3, K, true};
+  thetad::bench::report_flops(state, model.cycle());
 }
 
 void bm_sdre_schur(benchmark::State& state, double t0) {
@@ -168,6 +175,9 @@ void register_all() {
       benchmark::RegisterBenchmark(("rlv/theta_d_k" + std::to_string(K) + "/" + st).c_str(),
                                    [K, t0](benchmark::State& s) { bm_theta_d(s, K, t0); })
           ->UseManualTime();
+    benchmark::RegisterBenchmark(("rlv/theta_d_k2_general/" + st).c_str(),
+                                 [t0](benchmark::State& s) { bm_theta_d(s, 2, t0, false); })
+        ->UseManualTime();
     benchmark::RegisterBenchmark(("rlv/lqr_t0/" + st).c_str(), [t0](benchmark::State& s) { bm_theta_d(s, 0, t0); })->UseManualTime();
     benchmark::RegisterBenchmark(("rlv/sdre_schur/" + st).c_str(), [t0](benchmark::State& s) { bm_sdre_schur(s, t0); })->UseManualTime();
     benchmark::RegisterBenchmark(("rlv/sdre_sign/" + st).c_str(), [t0](benchmark::State& s) { bm_sdre_sign(s, t0); })->UseManualTime();

@@ -342,6 +342,7 @@ class ThetaDController {
   ThetaDStructure structure_;
   bool structured_ = false;     // any of (a)-(c)
   IndexList f_rows_, f_cols_;   // r, c
+  IndexList cpos_;              // cpos_(j) = position of j in c, or -1
   IndexList s_;                 // s
   Block Arc_, Tr_, Yc_;         // A~(r, c), T_{i-1}(:, r), T_{i-1}(:, r) A~(r, c)
   Block Gs_, ZG_;               // G0(s, s), Z_j G0(s, s)
@@ -472,6 +473,8 @@ void ThetaDController<Model>::setup_structure() {
       f_cols_.resize(structure_.f_cols);
       for (int a = 0; a < structure_.f_rows; ++a) f_rows_(a) = v.rows[static_cast<std::size_t>(a)];
       for (int b = 0; b < structure_.f_cols; ++b) f_cols_(b) = v.cols[static_cast<std::size_t>(b)];
+      cpos_.setConstant(n, -1);
+      for (int b = 0; b < structure_.f_cols; ++b) cpos_(f_cols_(b)) = b;
       Arc_.setZero(structure_.f_rows, structure_.f_cols);
       Tr_.setZero(n, structure_.f_rows);
       Yc_.setZero(n, structure_.f_cols);
@@ -600,22 +603,36 @@ ControlStatus ThetaDController<Model>::series(const StateVector& x, double t, bo
   }
 
   const auto& Linv = lyap_.inverse_matrix();
+  // Structure (a) with g~ = 0: vech(W_i) is formed straight from Y(:, c) (plus the G0 sum,
+  // held in W_), without assembling the zero part of -(Y + Y^T).
+  const bool direct = structure_.f_block && !has_gt;
+  auto y_part = [this](Index r, Index j) {  // (-(Y + Y^T))(r, j), Y = T_{i-1} A~ = Y(:, c) E_c^T
+    double v = 0.0;
+    if (cpos_(j) >= 0) v -= Yc_(r, cpos_(j));
+    if (cpos_(r) >= 0) v -= Yc_(j, cpos_(r));
+    return v;
+  };
   for (int i = 1; i <= K; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     const StateMatrix& Tp = T_[ui - 1];
+    bool w_set = false;  // W_ holds a part of W_i
     // -(T_{i-1} A~ + A~^T T_{i-1}) = -(Y + Y^T), Y = T_{i-1} A~ (T_{i-1} symmetric)
     if (structure_.f_block) {
       for (Index a = 0; a < f_rows_.size(); ++a) Tr_.col(a) = Tp.col(f_rows_(a));
-      Yc_.noalias() = Tr_ * Arc_;  // Y(:, c); the other columns of Y are zero
-      W_.setZero();
-      for (Index b = 0; b < f_cols_.size(); ++b) {
-        W_.col(f_cols_(b)) -= Yc_.col(b);
-        W_.row(f_cols_(b)) -= Yc_.col(b).transpose();
+      Yc_.noalias() = Tr_.lazyProduct(Arc_);  // Y(:, c); the other columns of Y are zero
+      if (!direct) {
+        W_.setZero();
+        for (Index b = 0; b < f_cols_.size(); ++b) {
+          W_.col(f_cols_(b)) -= Yc_.col(b);
+          W_.row(f_cols_(b)) -= Yc_.col(b).transpose();
+        }
+        w_set = true;
       }
     } else {
       tmp_.noalias() = Tp * At_;
       W_ = -tmp_;
       W_ -= tmp_.transpose();
+      w_set = true;
     }
     if (has_gt) {
       for (int j = 0; j <= i - 1; ++j) {  // sum_{j=0}^{i-1} T_j M1 T_{i-1-j}
@@ -629,12 +646,16 @@ ControlStatus ThetaDController<Model>::series(const StateVector& x, double t, bo
     }
     for (int j = 1; j <= i - 1; ++j) {  // sum_{j=1}^{i-1} T_j G0 T_{i-j}
       if (structure_.g_support) {       // = Z_j G0(s, s) Z_{i-j}^T (structure (b))
-        ZG_.noalias() = Z_[static_cast<std::size_t>(j)] * Gs_;
-        W_.noalias() += ZG_ * Z_[static_cast<std::size_t>(i - j)].transpose();
+        ZG_.noalias() = Z_[static_cast<std::size_t>(j)].lazyProduct(Gs_);
+        const auto& Zk = Z_[static_cast<std::size_t>(i - j)];
+        if (w_set) W_.noalias() += ZG_.lazyProduct(Zk.transpose());
+        else W_.noalias() = ZG_.lazyProduct(Zk.transpose());
       } else {
         tmp_.noalias() = T_[static_cast<std::size_t>(j)] * G0_;
-        W_.noalias() += tmp_ * T_[static_cast<std::size_t>(i - j)];
+        if (w_set) W_.noalias() += tmp_ * T_[static_cast<std::size_t>(i - j)];
+        else W_.noalias() = tmp_ * T_[static_cast<std::size_t>(i - j)];
       }
+      w_set = true;
     }
     // Eq. (19): right-hand side minus D_i = eps_i(t) x right-hand side
     const double eps = epsilon(i, t);
@@ -644,9 +665,12 @@ ControlStatus ThetaDController<Model>::series(const StateVector& x, double t, bo
       continue;
     }
     // W_1 lives on the vech entries J_c when A~ has the F block and g~ = 0 (structure (a))
-    const bool sparse_w = structure_.f_block && i == 1 && !has_gt;
+    const bool sparse_w = direct && i == 1;
     if (sparse_w) {
-      for (Index q = 0; q < jc_.rows(); ++q) wc_(q) = W_(jc_(q, 0), jc_(q, 1));
+      for (Index q = 0; q < jc_.rows(); ++q) wc_(q) = y_part(jc_(q, 0), jc_(q, 1));
+    } else if (direct) {
+      for (Index j = 0, q = 0; j < n; ++j)
+        for (Index r = 0; r <= j; ++r) w_(q++) = (w_set ? W_(r, j) : 0.0) + y_part(r, j);
     } else {
       for (Index j = 0, q = 0; j < n; ++j)
         for (Index r = 0; r <= j; ++r) w_(q++) = W_(r, j);
