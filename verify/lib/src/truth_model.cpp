@@ -11,10 +11,23 @@ inline Eigen::Vector3d angular_acceleration(const FactoredInertia& I, const Eige
                                             const Eigen::Vector3d& omega, const Eigen::Vector3d& torque) noexcept {
   const Eigen::Vector3d h = I.I * omega;
   const Eigen::Vector3d rhs = torque - omega.cross(h) - Idot * omega;
-  return I.ldlt.solve(rhs);
+  return I.solve(rhs);
 }
 
 }  // namespace
+
+void FactoredInertia::set(const Eigen::Matrix3d& J) noexcept {
+  I = J;
+  const double det = J(0, 0) * J(2, 2) - J(0, 2) * J(2, 0);
+  symmetric_plane_ = J(0, 1) == 0.0 && J(1, 0) == 0.0 && J(1, 2) == 0.0 && J(2, 1) == 0.0 && J(0, 2) == J(2, 0) &&
+                     J(1, 1) > 0.0 && J(0, 0) > 0.0 && det > 0.0;
+  if (symmetric_plane_) {
+    inv_yy_ = 1.0 / J(1, 1);
+    inv_det_ = 1.0 / det;
+  } else {
+    ldlt_.compute(J);
+  }
+}
 
 Eigen::Vector3d angular_acceleration(const Eigen::Matrix3d& I, const Eigen::Matrix3d& Idot,
                                      const Eigen::Vector3d& omega, const Eigen::Vector3d& torque) noexcept {

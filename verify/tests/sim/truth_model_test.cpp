@@ -149,3 +149,30 @@ TEST(TruthModel, ErrorAnglesStaySmallAtVerticalWhereEulerAnglesJump) {
 }
 
 }  // namespace
+
+namespace {
+
+// The factored inertia's solve I x = r: the plane-of-symmetry closed form and the
+// LDLT fallback both satisfy the residual to roundoff and agree with a partial-pivot
+// LU of the same tensor (an independent factorization).
+double solve_rel_error(const Eigen::Matrix3d& I, const Eigen::Vector3d& r) {
+  const FactoredInertia f(I);
+  const Eigen::Vector3d x = f.solve(r);
+  const Eigen::Vector3d ref = I.partialPivLu().solve(r);
+  return (x - ref).norm() / ref.norm();
+}
+
+}  // namespace
+
+TEST(TruthModel, FactoredInertiaSolveMatchesLuForSymmetricPlaneAndGeneralTensors) {
+  const Eigen::Vector3d r(3.0e5, -1.2e6, 7.0e4);
+  EXPECT_LT(solve_rel_error(vehicle_like_inertia(), r), 1e-14);  // closed form
+  Eigen::Matrix3d J = vehicle_like_inertia();
+  J(0, 1) = J(1, 0) = 2.0e4;  // off the plane-of-symmetry form: LDLT
+  J(1, 2) = J(2, 1) = -3.0e4;
+  EXPECT_LT(solve_rel_error(J, r), 1e-14);
+  // a strongly coupled x-z pair (det = Ixx Izz - Ixz^2 small relative to Ixx Izz)
+  Eigen::Matrix3d K = vehicle_like_inertia();
+  K(0, 2) = K(2, 0) = -0.99 * std::sqrt(K(0, 0) * K(2, 2));
+  EXPECT_LT(solve_rel_error(K, r), 1e-12);
+}

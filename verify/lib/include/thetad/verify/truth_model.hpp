@@ -32,18 +32,27 @@ struct InertiaSamples {
   static InertiaSamples constant(const Eigen::Matrix3d& I) { return {I, I, I, Eigen::Matrix3d::Zero()}; }
 };
 
-/// An inertia tensor with its LDLT factorization, computed once and shared by
-/// every derivative evaluation that uses it (RK4's two mid-step stages; the end of
-/// one step is the start of the next). Fixed size: no heap allocation.
+/// An inertia tensor factored once for the solves I x = r of every derivative
+/// evaluation that uses it (RK4's two mid-step stages; the end of one step is the
+/// start of the next). The vehicle's tensor has the plane-of-symmetry form
+/// [Ixx 0 -Ixz; 0 Iyy 0; -Ixz 0 Izz]: then y = r_y / Iyy and the (x, z) pair by the
+/// explicit 2x2 inverse (det = Ixx Izz - Ixz^2 > 0), ~15 flops; any other tensor
+/// (or a non-positive pivot) uses LDLT. Fixed size: no heap allocation.
 struct FactoredInertia {
   Eigen::Matrix3d I;
-  Eigen::LDLT<Eigen::Matrix3d> ldlt;
   FactoredInertia() noexcept { set(Eigen::Matrix3d::Identity()); }
   explicit FactoredInertia(const Eigen::Matrix3d& J) noexcept { set(J); }
-  void set(const Eigen::Matrix3d& J) noexcept {
-    I = J;
-    ldlt.compute(J);
+  void set(const Eigen::Matrix3d& J) noexcept;
+  /// x = I^-1 r.
+  [[nodiscard]] Eigen::Vector3d solve(const Eigen::Vector3d& r) const noexcept {
+    if (!symmetric_plane_) return ldlt_.solve(r);
+    return {(I(2, 2) * r[0] - I(0, 2) * r[2]) * inv_det_, r[1] * inv_yy_, (I(0, 0) * r[2] - I(2, 0) * r[0]) * inv_det_};
   }
+
+ private:
+  bool symmetric_plane_ = false;
+  double inv_yy_ = 0.0, inv_det_ = 0.0;
+  Eigen::LDLT<Eigen::Matrix3d> ldlt_;
 };
 
 /// omega-dot from I w-dot = tau - w x (I w) - I-dot w.
