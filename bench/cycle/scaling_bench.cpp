@@ -1,5 +1,7 @@
 // Scaling family: per-cycle cost of θ-D (K = 2) against SDRE by the Schur method on seeded
-// random SDC systems, n = 4, 8, 16, 32, 64, m = ceil(n/3), side by side in one run.
+// random SDC systems, n = 4, 8, 16, 32, 64, m = ceil(n/3), side by side in one run. θ-D runs
+// with both Lyapunov-operator methods: the dense vech inverse (default; O(n^4) per solve)
+// and the precomputed-Schur Bartels-Stewart path (LyapunovMethod::Schur; O(n^3)).
 // The model: F(x) = A0 + tanh(wᵀx)·D (a state-dependent perturbation of a random A0, D of
 // norm ~0.1·‖A0‖, so the θ-D series converges), B = g0 constant (g~ = 0), constant R = I,
 // Q = I. Both laws use dynamic-size Eigen storage at every n (one code path for the whole
@@ -87,11 +89,14 @@ void run(benchmark::State& state, Controller& c, int n) {
   if (bad != 0) state.SkipWithError(("control status not Ok in " + std::to_string(bad) + " cycles").c_str());
 }
 
-void bm_theta_d(benchmark::State& state, int n) {
+void bm_theta_d(benchmark::State& state, int n, thetad::LyapunovMethod method) {
   const RandomSdcModel model = make_model(n);
-  thetad::ThetaDController<RandomSdcModel> c(model, make_design(model, 2));
+  auto design = make_design(model, 2);
+  design.lyapunov.method = method;
+  thetad::ThetaDController<RandomSdcModel> c(model, design);
   run(state, c, n);
-  thetad::bench::report_flops(state, thetad::bench::ThetaDFlopModel{n, model.m, 2, false}.cycle());
+  if (method == thetad::LyapunovMethod::DenseInverse)
+    thetad::bench::report_flops(state, thetad::bench::ThetaDFlopModel{n, model.m, 2, false}.cycle());
 }
 
 void bm_sdre_schur(benchmark::State& state, int n) {
@@ -105,7 +110,7 @@ void bm_sdre_schur(benchmark::State& state, int n) {
 int main(int argc, char** argv) {
   // --sizes=4,8,16 (our own flag, removed before Google Benchmark parses the rest):
   // the CI smoke test uses small sizes; θ-D's offline synthesis at n = 64 (a 2080-square
-  // Lyapunov operator, inverted and SVD'd once) takes minutes.
+  // Lyapunov operator, LU-inverted once) takes seconds.
   std::vector<int> sizes{4, 8, 16, 32, 64};
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -123,7 +128,12 @@ int main(int argc, char** argv) {
     }
   }
   for (int n : sizes) {
-    benchmark::RegisterBenchmark(("scaling/theta_d_k2/" + std::to_string(n)).c_str(), bm_theta_d, n)->UseManualTime();
+    benchmark::RegisterBenchmark(("scaling/theta_d_k2/" + std::to_string(n)).c_str(), bm_theta_d, n,
+                                 thetad::LyapunovMethod::DenseInverse)
+        ->UseManualTime();
+    benchmark::RegisterBenchmark(("scaling/theta_d_k2_schur/" + std::to_string(n)).c_str(), bm_theta_d, n,
+                                 thetad::LyapunovMethod::Schur)
+        ->UseManualTime();
     benchmark::RegisterBenchmark(("scaling/sdre_schur/" + std::to_string(n)).c_str(), bm_sdre_schur, n)->UseManualTime();
   }
   thetad::bench::register_peak_benchmarks();

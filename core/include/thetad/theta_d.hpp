@@ -344,9 +344,8 @@ class ThetaDController {
   IndexList f_rows_, f_cols_;   // r, c
   IndexList cpos_;              // cpos_(j) = position of j in c, or -1
   IndexList s_;                 // s
-  Block Arc_, Tr_, Yc_;         // A~(r, c), T_{i-1}(:, r), T_{i-1}(:, r) A~(r, c)
-  Block Gs_, ZG_;               // G0(s, s), Z_j G0(s, s)
-  std::vector<Block> Z_;        // Z_j = T_j(:, s), j = 0..K
+  Block Arc_, Gs_;              // A~(r, c), G0(s, s)
+  StateMatrix Yc_, ZG_;         // first |c| columns: Y(:, c); first |s| columns: Z_j G0(s, s)
   VechIndexPairs jc_;           // (row, col) of the vech entries touching c, in vech order
   IndexBlock pos_s_;            // pos_s_(k, b): position in J_s of the entry (s_k, b)
   VechBlock Lc_, Ls_, Lsc_;     // L_h^-1(:, J_c), L_h^-1(J_s, :), L_h^-1(J_s, J_c)
@@ -476,8 +475,7 @@ void ThetaDController<Model>::setup_structure() {
       cpos_.setConstant(n, -1);
       for (int b = 0; b < structure_.f_cols; ++b) cpos_(f_cols_(b)) = b;
       Arc_.setZero(structure_.f_rows, structure_.f_cols);
-      Tr_.setZero(n, structure_.f_rows);
-      Yc_.setZero(n, structure_.f_cols);
+      Yc_.setZero(n, n);  // first |c| columns used
     } else {
       std::fill(in_c.begin(), in_c.end(), 0);
     }
@@ -499,9 +497,7 @@ void ThetaDController<Model>::setup_structure() {
     Gs_.resize(ns, ns);
     for (int b = 0; b < ns; ++b)
       for (int a = 0; a < ns; ++a) Gs_(a, b) = G0_(s_(a), s_(b));
-    ZG_.setZero(n, ns);
-    Z_.assign(static_cast<std::size_t>(K) + 1, Block::Zero(n, ns));
-    for (int k = 0; k < ns; ++k) Z_[0].col(k) = T_[0].col(s_(k));  // T0 is constant
+    ZG_.setZero(n, n);  // first ns columns used
   }
 
   // (c) vech sub-blocks of L_h^-1.
@@ -618,8 +614,13 @@ ControlStatus ThetaDController<Model>::series(const StateVector& x, double t, bo
     bool w_set = false;  // W_ holds a part of W_i
     // -(T_{i-1} A~ + A~^T T_{i-1}) = -(Y + Y^T), Y = T_{i-1} A~ (T_{i-1} symmetric)
     if (structure_.f_block) {
-      for (Index a = 0; a < f_rows_.size(); ++a) Tr_.col(a) = Tp.col(f_rows_(a));
-      Yc_.noalias() = Tr_.lazyProduct(Arc_);  // Y(:, c); the other columns of Y are zero
+      // Y(:, c_b) = sum_a T_{i-1}(:, r_a) A~(r_a, c_b); the other columns of Y are zero.
+      // (Column axpys on full-length columns: fixed-size, vectorized for fixed N.)
+      for (Index b = 0; b < f_cols_.size(); ++b) {
+        auto y = Yc_.col(b);
+        y.setZero();
+        for (Index a = 0; a < f_rows_.size(); ++a) y.noalias() += Arc_(a, b) * Tp.col(f_rows_(a));
+      }
       if (!direct) {
         W_.setZero();
         for (Index b = 0; b < f_cols_.size(); ++b) {
@@ -645,11 +646,17 @@ ControlStatus ThetaDController<Model>::series(const StateVector& x, double t, bo
       }
     }
     for (int j = 1; j <= i - 1; ++j) {  // sum_{j=1}^{i-1} T_j G0 T_{i-j}
-      if (structure_.g_support) {       // = Z_j G0(s, s) Z_{i-j}^T (structure (b))
-        ZG_.noalias() = Z_[static_cast<std::size_t>(j)].lazyProduct(Gs_);
-        const auto& Zk = Z_[static_cast<std::size_t>(i - j)];
-        if (w_set) W_.noalias() += ZG_.lazyProduct(Zk.transpose());
-        else W_.noalias() = ZG_.lazyProduct(Zk.transpose());
+      if (structure_.g_support) {       // = Z_j G0(s, s) Z_{i-j}^T, Z = T(:, s) (structure (b))
+        const StateMatrix& Tj = T_[static_cast<std::size_t>(j)];
+        const StateMatrix& Tk = T_[static_cast<std::size_t>(i - j)];
+        const Index ns = s_.size();
+        for (Index b = 0; b < ns; ++b) {  // ZG(:, b) = sum_k T_j(:, s_k) G0(s_k, s_b)
+          auto z = ZG_.col(b);
+          z.setZero();
+          for (Index k = 0; k < ns; ++k) z.noalias() += Gs_(k, b) * Tj.col(s_(k));
+        }
+        if (!w_set) W_.setZero();
+        for (Index k = 0; k < ns; ++k) W_.noalias() += ZG_.col(k) * Tk.col(s_(k)).transpose();
       } else {
         tmp_.noalias() = T_[static_cast<std::size_t>(j)] * G0_;
         if (w_set) W_.noalias() += tmp_ * T_[static_cast<std::size_t>(i - j)];
@@ -689,8 +696,6 @@ ControlStatus ThetaDController<Model>::series(const StateVector& x, double t, bo
         Ti(r, j) = t_(q);
         Ti(j, r) = t_(q);
       }
-    if (structure_.g_support && i < K)
-      for (Index k = 0; k < s_.size(); ++k) Z_[ui].col(k) = Ti.col(s_(k));
   }
   const int full_terms = rows_only_last ? K - 1 : K;
   for (int i = 1; i <= full_terms; ++i)
