@@ -7,11 +7,12 @@ namespace thetad::verify {
 
 EffectivenessMatrix effectiveness(const Vehicle& v, double qbar, double quadrant_thrust,
                                   const EffectorVector& scale) noexcept {
+  // Columns 0..7 are the aerosurfaces, 8..11 the engines (the Effector order; the
+  // loader enforces kind = surface / engine by index).
   EffectivenessMatrix B;
-  for (int j = 0; j < kNumEffectors; ++j) {
-    const auto& e = v.effectors[static_cast<std::size_t>(j)];
-    const double k = e.engine ? quadrant_thrust : qbar;
-    B.col(j) = (k * scale[j]) * e.moment;
+  for (int j = 0; j < kNumAeroSurfaces; ++j) B.col(j) = (qbar * scale[j]) * v.effectors[static_cast<std::size_t>(j)].moment;
+  for (int j = kNumAeroSurfaces; j < kNumEffectors; ++j) {
+    B.col(j) = (quadrant_thrust * scale[j]) * v.effectors[static_cast<std::size_t>(j)].moment;
   }
   return B;
 }

@@ -301,6 +301,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   const std::vector<Eigen::Vector3d> wind_dirs = wind_directions(sc.winds);
   Table::Point at_v{};
   Eigen::Quaterniond q_cmd = Eigen::Quaterniond::Identity();
+  Eigen::Vector3d cmd_x_axis = Eigen::Vector3d::UnitX();  // commanded body x axis, launch frame
   // Truth inertia (dispersed) at the current tau with its factorization: the end of
   // one RK4 step is the start of the next.
   const Eigen::Vector4d& is = draw.inertia_scale;
@@ -319,6 +320,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
                                   veh.guidance.at(kYawCmd, at_v)) * kDeg;
       if (t == 0.0) euler_cmd = cmd0;
       q_cmd = quaternion_from_euler_321(euler_cmd);  // held over the control period
+      cmd_x_axis = q_cmd * Eigen::Vector3d::UnitX();
       // sensors
       Eigen::Vector3d att_noise = Eigen::Vector3d::Zero(), rate_noise = Eigen::Vector3d::Zero();
       if (sc.sensors.attitude_noise_deg > 0) {
@@ -437,7 +439,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       // aerodynamic incidence from attitude error and wind (nominal trajectory flown at zero incidence)
       const double V = veh.trajectory.at(kVelocity, at_mid);
       if (qbar_s > 0.0 && V > 1.0) {
-        const Eigen::Vector3d v_air = V * (q_cmd * Eigen::Vector3d::UnitX()) -
+        const Eigen::Vector3d v_air = V * cmd_x_axis -
                                       wind_at(sc.winds, wind_dirs, t, veh.trajectory.at(kAltitude, at_mid), veh.max_q_time_s);
         const Eigen::Vector3d vb = body.q.conjugate() * v_air;
         const double alpha = std::atan2(vb.z(), vb.x());
