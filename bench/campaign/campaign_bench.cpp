@@ -4,9 +4,12 @@
 // campaign --controllers thetad --runs <runs> --history-runs 0` runs it
 // (run_campaign: OpenMP over all cores, every run's metrics.json and trace.csv
 // written to a temporary directory, summary built), measured end to end, one
-// iteration. Goal: Campaign/46/100 <= 60 s wall on a 2-core machine; counter
-// `goal_met` (1/0) and `wall_s`. `sim_s_per_wall_s` is simulated flight time per
-// wall second for the whole machine.
+// iteration. Goal: Campaign/46/100 <= 60 s wall on a 2-core machine; counters
+// `wall_s`, `goal_met` (1/0, -1 for the other sizes) and `wall_over_goal` (wall_s /
+// 60 s: < 1 met, 1.2 = 20% over). `sim_s_per_wall_s` is simulated flight time per
+// wall second for the whole machine, `ms_per_run` the wall time of one run
+// (mean over runs, each on one thread). `load_avg` is the 1-minute load average
+// when the campaign started: a loaded machine inflates every wall figure.
 //
 // SimulatedSecondsPerWallSecond/<controller>: one thread flying the nominal case
 // (S01, dispersed seeds) with each controller; counter `sim_s_per_wall_s` per
@@ -18,6 +21,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <string>
 
@@ -41,9 +45,11 @@ void Campaign(benchmark::State& state) {
   tv::CampaignPlan plan = tv::plan_campaign(cfg);
   if (static_cast<int>(plan.scenarios.size()) > nscen) plan.scenarios.resize(static_cast<std::size_t>(nscen));
   const fs::path out = fs::temp_directory_path() / ("thetad_bench_campaign_" + std::to_string(::getpid()));
-  double wall = 0.0, sim = 0.0;
+  double wall = 0.0, sim = 0.0, run_wall = 0.0;
+  double load[1] = {-1.0};
   std::size_t passed = 0;
   for (auto _ : state) {
+    if (getloadavg(load, 1) != 1) load[0] = -1.0;
     fs::remove_all(out);
     fs::create_directories(out);
     const auto t0 = std::chrono::steady_clock::now();
@@ -51,6 +57,7 @@ void Campaign(benchmark::State& state) {
     wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     passed = r.passed;
     sim = r.timing["controllers"]["thetad"]["simulated_seconds"].get<double>();
+    run_wall = r.timing["controllers"]["thetad"]["run_wall_seconds"].get<double>();
     benchmark::DoNotOptimize(passed);
   }
   fs::remove_all(out);
@@ -59,7 +66,11 @@ void Campaign(benchmark::State& state) {
   state.counters["wall_s"] = wall;
   state.counters["threads"] = omp_get_num_procs();
   state.counters["sim_s_per_wall_s"] = sim / wall;
-  state.counters["goal_met"] = (nscen == 46 && runs == 100) ? (wall <= 60.0 ? 1.0 : 0.0) : -1.0;
+  state.counters["ms_per_run"] = 1e3 * run_wall / static_cast<double>(plan.total_runs());
+  state.counters["load_avg"] = load[0];
+  const bool goal_size = nscen == 46 && runs == 100;
+  state.counters["goal_met"] = goal_size ? (wall <= 60.0 ? 1.0 : 0.0) : -1.0;
+  state.counters["wall_over_goal"] = goal_size ? wall / 60.0 : -1.0;
 }
 BENCHMARK(Campaign)->Args({46, 100})->Args({46, 4})->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
