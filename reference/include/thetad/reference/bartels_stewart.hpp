@@ -186,4 +186,8 @@ class BartelsStewartSolver {
   Eigen::FullPivLU<Small> lu_{4, 4};
 };
 
+// Instantiated once, in reference/src/sdre_variants.cpp (build time).
+extern template class BartelsStewartSolver<Eigen::Dynamic>;
+extern template class BartelsStewartSolver<9>;
+
 }  // namespace thetad::reference

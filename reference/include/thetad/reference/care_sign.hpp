@@ -112,9 +112,9 @@ class SignCareSolver {
 
   /// Fixed-size solver with the given options.
   /// @throws std::invalid_argument if `options` fails validate().
-  explicit SignCareSolver(const SignCareOptions& options = {}) : SignCareSolver(N, options) {
-    static_assert(N != Eigen::Dynamic, "a dynamic-size SignCareSolver needs its size n");
-  }
+  explicit SignCareSolver(const SignCareOptions& options = {})
+    requires(N != Eigen::Dynamic)
+      : SignCareSolver(N, options) {}
   /// n: state dimension (must equal N when N is fixed; >= 1).
   /// @throws std::invalid_argument if `options` fails validate() or n is bad.
   explicit SignCareSolver(Eigen::Index n, const SignCareOptions& options = {})
@@ -267,5 +267,9 @@ class SignCareSolver {
   Eigen::Matrix<double, 1, N> qr_ws_;
   Matrix Xtmp_, AtX_, XGX_;
 };
+
+// Instantiated once, in reference/src/sdre_variants.cpp (build time).
+extern template class SignCareSolver<Eigen::Dynamic>;
+extern template class SignCareSolver<9>;
 
 }  // namespace thetad::reference

@@ -123,9 +123,9 @@ class NewtonKleinmanSolver {
   using Options = NewtonKleinmanOptions;
 
   /// Fixed-size solver. @throws std::invalid_argument if options.validate() fails.
-  explicit NewtonKleinmanSolver(const NewtonKleinmanOptions& options = {}) : NewtonKleinmanSolver(N, options) {
-    static_assert(N != Eigen::Dynamic, "a dynamic-size NewtonKleinmanSolver needs its size n");
-  }
+  explicit NewtonKleinmanSolver(const NewtonKleinmanOptions& options = {})
+    requires(N != Eigen::Dynamic)
+      : NewtonKleinmanSolver(N, options) {}
   /// n: size (must equal N when N is fixed; >= 1).
   /// @throws std::invalid_argument if options.validate() fails or n is bad.
   explicit NewtonKleinmanSolver(Eigen::Index n, const NewtonKleinmanOptions& options = {})
@@ -250,5 +250,9 @@ class NewtonKleinmanSolver {
   bool has_warm_start_ = false;
   Matrix Xk_, Xnext_, Ak_, GX_, C_;
 };
+
+// Instantiated once, in reference/src/sdre_variants.cpp (build time).
+extern template class NewtonKleinmanSolver<Eigen::Dynamic>;
+extern template class NewtonKleinmanSolver<9>;
 
 }  // namespace thetad::reference

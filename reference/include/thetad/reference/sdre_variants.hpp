@@ -153,3 +153,12 @@ template <SdcModel Model>
 using SdreNewtonKleinmanController = SdreVariantController<Model, NewtonKleinmanSolver<Model::kStates>>;
 
 }  // namespace thetad::reference
+
+// The variant controllers for the paper's RLV model: instantiated once, in
+// reference/src/sdre_variants.cpp (build time).
+#include "thetad/rlv_model.hpp"
+
+namespace thetad::reference {
+extern template class SdreVariantController<RlvAttitudeModel, SignCareSolver<9>>;
+extern template class SdreVariantController<RlvAttitudeModel, NewtonKleinmanSolver<9>>;
+}  // namespace thetad::reference
