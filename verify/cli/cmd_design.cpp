@@ -112,7 +112,7 @@ int run_design(const std::string& file, bool json) {
   std::cout << fmt::format("CARE relative residual {:.3g}, rcond(U11) {:.3g}\n", care.relative_residual, care.rcond_u11);
   std::cout << "eig(Acl), Acl = A0 - G0 T0:\n";
   for (Eigen::Index i = 0; i < eig.size(); ++i) std::cout << fmt::format("  {:+.6g} {:+.6g}i\n", eig(i).real(), eig(i).imag());
-  std::cout << fmt::format("Lyapunov operator ({} unknowns): cond_2 = {:.4g}, |lambda_i + lambda_j| in [{:.4g}, {:.4g}]\n",
+  std::cout << fmt::format("Lyapunov operator ({} unknowns): cond_1 = {:.4g}, |lambda_i + lambda_j| in [{:.4g}, {:.4g}]\n",
                            L.size() * (L.size() + 1) / 2, L.condition_number(), L.min_eigenvalue_sum(),
                            L.max_eigenvalue_sum());
   return kExitOk;

@@ -30,6 +30,17 @@
 // no heap allocation (fixed n: everything is fixed-size; dynamic n: workspace sized in
 // the constructor).
 //
+// Alternative (LyapunovOperatorOptions::method = Schur), for large n: Bartels-Stewart
+// with the real Schur form Acl = U S U^T computed once at construction; solve(W) forms
+// U^T W U, solves the quasi-triangular S^T Y + Y S = U^T W U (LAPACK dtrsyl, which
+// allocates nothing) and returns T = U Y U^T, symmetrized. Cost per solve ~ 8 n^3
+// (four n x n products) + ~ 2 n^3 (dtrsyl) = O(n^3) instead of the dense 2 nv^2 ~ n^4 / 2;
+// construction O(n^3) and storage O(n^2) (no L_h). Branches inside dtrsyl depend on the
+// data only through S (fixed). Allocation-free for fixed N and, for dynamic N, as long as
+// Eigen's GEMM blocking fits its stack buffer (EIGEN_STACK_ALLOCATION_LIMIT, 128 KiB:
+// n up to a few hundred). condition_number() and inverse_matrix() are not available on
+// this path (NaN / an empty matrix); the theta-D controller then uses solve() only.
+//
 // Accuracy: the relative residual ||L(T) - W|| / ||W|| is a small multiple of
 // cond(L_h) * eps. condition_number() is the exact 1-norm condition number
 // cond_1(L_h) = ||L_h||_1 ||L_h^-1||_1 (both matrices are held, so it costs O(nv^2));
@@ -39,6 +50,8 @@
 #include <Eigen/Core>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+
+#include "thetad/detail/lapack.hpp"
 
 #include <cmath>
 #include <complex>
@@ -52,8 +65,15 @@ namespace detail {
 constexpr int vech_size(int n) { return n == Eigen::Dynamic ? Eigen::Dynamic : n * (n + 1) / 2; }
 }  // namespace detail
 
+/// How LyapunovOperator solves (see the file comment).
+enum class LyapunovMethod {
+  DenseInverse,  ///< L_h^-1 on vech, one nv x nv mat-vec per solve (default; small n)
+  Schur,         ///< precomputed real Schur form + dtrsyl, O(n^3) per solve (large n)
+};
+
 /// Settings of LyapunovOperator.
 struct LyapunovOperatorOptions {
+  LyapunovMethod method = LyapunovMethod::DenseInverse;  ///< see LyapunovMethod
   /// Acl counts as singular for L when min_{i,j} |lambda_i + lambda_j| <=
   /// singular_tol * max(1, ||Acl||_2 estimate). k = 1e4 (~2.2e-12): below this the
   /// correction terms T_i would carry fewer than ~4 correct digits.
@@ -89,6 +109,10 @@ class LyapunovOperator {
   /// Uses internal workspace: not safe to call concurrently on one object.
   void solve(const Matrix& W, Matrix& T) const noexcept {
     const Eigen::Index n = n_;
+    if (method_ == LyapunovMethod::Schur) {
+      solve_schur(W, T);
+      return;
+    }
     for (Eigen::Index j = 0; j < n; ++j)
       for (Eigen::Index i = 0; i <= j; ++i) w_(index(i, j)) = W(i, j);
     t_.noalias() = inverse_ * w_;
@@ -115,6 +139,8 @@ class LyapunovOperator {
   }
 
   [[nodiscard]] Eigen::Index size() const noexcept { return n_; }
+  /// The solution method (options.method of the constructor).
+  [[nodiscard]] LyapunovMethod method() const noexcept { return method_; }
   /// The closed-loop matrix Acl the operator was built for.
   [[nodiscard]] const Matrix& closed_loop_matrix() const noexcept { return acl_; }
   /// Eigenvalues of Acl.
@@ -125,7 +151,8 @@ class LyapunovOperator {
   /// min and max over i <= j of |lambda_i + lambda_j| (the operator's eigenvalue moduli).
   [[nodiscard]] double min_eigenvalue_sum() const noexcept { return min_eigen_sum_; }
   [[nodiscard]] double max_eigenvalue_sum() const noexcept { return max_eigen_sum_; }
-  /// The precomputed inverse L_h^-1 acting on vech (upper triangle, column by column).
+  /// The precomputed inverse L_h^-1 acting on vech (upper triangle, column by column);
+  /// empty (0 x 0) for LyapunovMethod::Schur.
   [[nodiscard]] const VechMatrix& inverse_matrix() const noexcept { return inverse_; }
 
   /// Position of the upper-triangle entry (i, j), i <= j, in vech order.
@@ -134,7 +161,29 @@ class LyapunovOperator {
   }
 
  private:
+  // Bartels-Stewart with the stored Schur form (method Schur; see the file comment).
+  void solve_schur(const Matrix& W, Matrix& T) const noexcept {
+    const int n = static_cast<int>(n_);
+    wt_.noalias() = W.template selfadjointView<Eigen::Upper>() * U_;  // W read as its upper triangle
+    y_.noalias() = U_.transpose() * wt_;                               // U^T W U
+    double scale = 1.0;
+    // S^T Y + Y S = scale * (U^T W U)  (TRANA = 'T', TRANB = 'N', ISGN = +1)
+    (void)detail::dtrsyl('T', 'N', 1, n, n, S_.data(), n, S_.data(), n, y_.data(), n, &scale);
+    if (scale != 1.0) y_ /= scale;
+    wt_.noalias() = U_ * y_;
+    T.noalias() = wt_ * U_.transpose();  // T = U Y U^T
+    for (Eigen::Index j = 0; j < n_; ++j)
+      for (Eigen::Index i = 0; i < j; ++i) {
+        const double v = 0.5 * (T(i, j) + T(j, i));
+        T(i, j) = v;
+        T(j, i) = v;
+      }
+  }
+
   Eigen::Index n_ = 0;
+  LyapunovMethod method_ = LyapunovMethod::DenseInverse;
+  Matrix U_, S_;            // Schur: Acl = U S U^T
+  mutable Matrix wt_, y_;   // Schur workspace
   Matrix acl_;
   EigenvalueVector eigenvalues_;
   VechMatrix inverse_;
@@ -179,6 +228,19 @@ LyapunovOperator<N>::LyapunovOperator(const Matrix& acl, const LyapunovOperatorO
     throw std::invalid_argument(
         "LyapunovOperator: Acl is near-singular for T Acl + Acl^T T: min |lambda_i + "
         "lambda_j| = " + std::to_string(min_sum));
+
+  method_ = options.method;
+  if (method_ == LyapunovMethod::Schur) {
+    Eigen::RealSchur<Matrix> schur(acl);
+    if (schur.info() != Eigen::Success)
+      throw std::invalid_argument("LyapunovOperator: real Schur form of Acl did not converge");
+    U_ = schur.matrixU();
+    S_ = schur.matrixT();
+    wt_.setZero(n, n);
+    y_.setZero(n, n);
+    condition_ = std::numeric_limits<double>::quiet_NaN();
+    return;
+  }
 
   // Assemble L_h column by column. The unknown (k,l), k <= l, has the symmetric basis
   // matrix E_kl (ones at (k,l) and (l,k)); L(E_kl) = E_kl Acl + Acl^T E_kl has

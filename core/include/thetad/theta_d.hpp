@@ -500,8 +500,14 @@ void ThetaDController<Model>::setup_structure() {
     ZG_.setZero(n, n);  // first ns columns used
   }
 
-  // (c) vech sub-blocks of L_h^-1.
+  // (c) vech sub-blocks of L_h^-1 (dense-inverse operator only; with the Schur method
+  // only (b) applies and every term is a full solve()).
   const Index nv = n * (n + 1) / 2;
+  if (lyap_.method() != LyapunovMethod::DenseInverse) {
+    structure_.f_block = false;
+    structured_ = structure_.g_support;
+    return;
+  }
   const auto& Linv = lyap_.inverse_matrix();
   using L = LyapunovOperator<N>;
   std::vector<Index> jc, js;
@@ -666,7 +672,7 @@ ControlStatus ThetaDController<Model>::series(const StateVector& x, double t, bo
     }
     // Eq. (19): right-hand side minus D_i = eps_i(t) x right-hand side
     const double eps = epsilon(i, t);
-    if (!structured_) {
+    if (!structured_ || lyap_.method() != LyapunovMethod::DenseInverse) {
       W_ *= eps;
       lyap_.solve(W_, T_[ui]);
       continue;

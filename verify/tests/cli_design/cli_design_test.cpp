@@ -87,7 +87,7 @@ TEST(CliDesign, JsonT0MatchesThePapersPrintedTable) {
 TEST(CliDesign, TextReportShowsT0EigenvaluesAndConditioning) {
   const CliRun r = run("design " + design_path());
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* needle : {"T0 (Eq. 11)", "eig(Acl)", "cond_2", "pitch guard", "terms K = 2"})
+  for (const char* needle : {"T0 (Eq. 11)", "eig(Acl)", "cond_1", "pitch guard", "terms K = 2"})
     EXPECT_NE(r.out.find(needle), std::string::npos) << needle;
 }
 

@@ -130,6 +130,23 @@ TEST(ThetaDOnline, StructuredConstantRBlockModelFixedAndDynamicAllocateNothingOv
   EXPECT_EQ(allocations_over_cycles(cd, xd, false), 0);
 }
 
+TEST(ThetaDOnline, SchurLyapunovMethodFixedAndDynamicAllocateNothingOver10000Cycles) {
+  using Fixed = thetad::test::AffineSdcModel<6, 2>;
+  using Dyn = thetad::test::AffineSdcModel<Eigen::Dynamic, Eigen::Dynamic>;
+  const Fixed mf(6, 2, 5);
+  const Dyn md(6, 2, 5);
+  auto df = mf.design(2, 6);
+  auto dd = md.design(2, 6);
+  df.lyapunov.method = thetad::LyapunovMethod::Schur;
+  dd.lyapunov.method = thetad::LyapunovMethod::Schur;
+  thetad::ThetaDController<Fixed> cf(mf, df);
+  thetad::ThetaDController<Dyn> cd(md, dd);
+  Fixed::StateVector x = Fixed::StateVector::Constant(0.01);
+  const Eigen::VectorXd xd = x;
+  EXPECT_EQ(allocations_over_cycles(cf, x, false), 0);
+  EXPECT_EQ(allocations_over_cycles(cd, xd, false), 0);
+}
+
 TEST(SdreOnline, RlvControlAndGainAllocateNothingOver10000Cycles) {
   const thetad::RlvDesignParameters p;
   thetad::reference::SdreController<RlvAttitudeModel> c(thetad::make_rlv_model(p), thetad::make_rlv_design(p));

@@ -70,6 +70,68 @@ TEST(LyapunovOperator, SolvesRandomHurwitzEquationsToRoundoffFixedAndDynamic) {
   }
 }
 
+TEST(LyapunovOperator, SchurMethodMatchesBartelsStewartFixedAndDynamic) {
+  thetad::LyapunovOperatorOptions schur;
+  schur.method = thetad::LyapunovMethod::Schur;
+  for (unsigned seed : {6u, 7u, 8u}) {
+    const MatrixXd A = random_hurwitz(5, seed);  // generic: complex pairs give 2x2 Schur blocks
+    std::mt19937 rng(seed + 20);
+    MatrixXd W = thetad::test::random_matrix(5, 5, rng);
+    W = (W + W.transpose()).eval();
+    const MatrixXd bs = thetad::solve_lyapunov(A, W);  // independent: fresh Schur + dtrsyl
+    const LyapunovOperator<5> Lf(Eigen::Matrix<double, 5, 5>(A), schur);
+    const LyapunovOperator<> Ld(A, schur);
+    EXPECT_EQ(Lf.method(), thetad::LyapunovMethod::Schur);
+    EXPECT_TRUE(std::isnan(Ld.condition_number()));
+    EXPECT_EQ(Ld.inverse_matrix().size(), 0);
+    Eigen::Matrix<double, 5, 5> Tf;
+    Lf.solve(Eigen::Matrix<double, 5, 5>(W), Tf);
+    const MatrixXd Td = Ld.solve(W);
+    for (const MatrixXd& T : {MatrixXd(Tf), Td}) {
+      EXPECT_LE((T * A + A.transpose() * T - W).norm(), 1e-11 * W.norm());
+      EXPECT_LE((T - bs).norm(), 1e-11 * bs.norm());
+      EXPECT_EQ((T - T.transpose()).norm(), 0.0);
+    }
+  }
+}
+
+TEST(ThetaD, SchurLyapunovMethodGivesTheSameControlAsTheDenseInverse) {
+  using Model = thetad::test::AffineSdcModel<6, 2>;
+  const Model model(6, 2, 12);
+  auto dd = model.design(3, 13);
+  auto ds = dd;
+  ds.lyapunov.method = thetad::LyapunovMethod::Schur;
+  ThetaDController<Model> cd(model, dd), cs(model, ds);
+  std::mt19937 rng(14);
+  for (int trial = 0; trial < 10; ++trial) {
+    const Model::StateVector x = 0.1 * Model::StateVector(thetad::test::random_matrix(6, 1, rng));
+    Model::InputVector ud, us;
+    Model::StateMatrix Pd, Ps;
+    ASSERT_EQ(cd.control(x, 1.0, ud), ControlStatus::Ok);
+    ASSERT_EQ(cs.control(x, 1.0, us), ControlStatus::Ok);
+    ASSERT_EQ(cd.gain(x, 1.0, Pd), ControlStatus::Ok);
+    ASSERT_EQ(cs.gain(x, 1.0, Ps), ControlStatus::Ok);
+    EXPECT_LE((us - ud).norm(), 1e-10 * ud.norm());
+    EXPECT_LE((Ps - Pd).norm(), 1e-10 * Pd.norm());
+  }
+  // With the Schur method the vech sub-blocks do not exist; only the G0 support is used.
+  using Block = thetad::test::BlockSdcModel<6, 2>;
+  const Block bm(15);
+  auto bd = bm.design(2, 0.0, 0.0);
+  bd.lyapunov.method = thetad::LyapunovMethod::Schur;
+  ThetaDController<Block> cb(bm, bd);
+  EXPECT_FALSE(cb.structure().f_block);
+  EXPECT_TRUE(cb.structure().g_support);
+  auto bg = bm.design(2, 0.0, 0.0);
+  bg.exploit_structure = false;
+  ThetaDController<Block> cg(bm, bg);
+  const Block::StateVector x = Block::StateVector::Constant(0.05);
+  Block::StateMatrix Pb, Pg;
+  ASSERT_EQ(cb.gain(x, 0.0, Pb), ControlStatus::Ok);
+  ASSERT_EQ(cg.gain(x, 0.0, Pg), ControlStatus::Ok);
+  EXPECT_LE((Pb - Pg).norm(), 1e-10 * Pg.norm());
+}
+
 TEST(LyapunovOperator, ConditionNumberOfDiagonalAclIsTheRatioOfEigenvalueSums) {
   const Eigen::Vector3d d(-0.1, -2.0, -7.0);
   const LyapunovOperator<3> L{Eigen::Matrix3d(d.asDiagonal())};
