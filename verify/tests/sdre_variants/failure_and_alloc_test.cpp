@@ -8,7 +8,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "ascent.hpp"
+#include "rlv_ascent.hpp"
 #include "alloc_counter.hpp"
 #include "thetad/reference/bartels_stewart.hpp"
 #include "thetad/reference/care_sign.hpp"

@@ -1,12 +1,12 @@
 // The SDRE variants agree with the Schur-method SDRE (SdreController) to ≤ 1e-8 relative in P
-// at every 50 Hz cycle of a synthetic RLV ascent (θ from 90° to ~23°, see ascent.hpp), and
+// at every 50 Hz cycle of a synthetic RLV ascent (θ from 90° to ~23°, see verify/tests/support/rlv_ascent.hpp), and
 // Newton–Kleinman, warm-started from the previous cycle, needs the Schur fallback only for
 // its cold start.
 #include <gtest/gtest.h>
 
 #include <iostream>
 
-#include "ascent.hpp"
+#include "rlv_ascent.hpp"
 #include "thetad/reference/sdre.hpp"
 #include "thetad/reference/sdre_variants.hpp"
 #include "thetad/rlv_model.hpp"

@@ -1,4 +1,5 @@
-// A synthetic RLV ascent sweep for the SDRE-variant tests: the commanded pitch falls from
+// A synthetic RLV ascent sweep shared by the SDRE-variant tests and the per-cycle
+// benchmarks: the commanded pitch falls from
 // 90° at launch to ~23° at 187.5 s (θc = 20° + 70°·e^{−t/70 s}), with attitude errors of
 // ~1°, body rates of ~0.5°/s and integral errors as slow sinusoids, and an inertia that
 // shrinks linearly by 45% (orders of magnitude of data/vehicle/x33_synthetic.toml).
