@@ -2,13 +2,22 @@
 // the vertical-launch singularity, determinism, and the PID baseline.
 #include "thetad/verify/simulation.hpp"
 
+#include "thetad/verify/controllers.hpp"
+#include "thetad/verify/design_file.hpp"
+
 #include "alloc_counter.hpp"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <numbers>
+#include <sstream>
+#include <unistd.h>
+#include <string>
 
 namespace {
 
@@ -191,6 +200,58 @@ TEST(Flight, TheSimulationLoopDoesNotAllocate) {
     EXPECT_GT(t_long, 1.5 * t_short);
     EXPECT_EQ(n_short, n_long);
   }
+}
+
+// make_controller caches the synthesized controller and hands out clones: a clone
+// starts fresh whatever another one has flown, and a changed design file is read again.
+ControllerInput tilted_input() {
+  ControllerInput in;
+  in.t = 20.0;
+  in.euler_cmd = Eigen::Vector3d(0.0, 80.0, 0.0) * std::numbers::pi / 180.0;
+  in.euler_sensed = in.euler_cmd + Eigen::Vector3d(0.5, -0.8, 0.3) * std::numbers::pi / 180.0;
+  in.rate_sensed = Eigen::Vector3d(0.002, -0.004, 0.001);
+  in.inertia << 1.6e6, 0, -1.0e5, 0, 4.0e6, 0, -1.0e5, 0, 4.6e6;
+  in.velocity = 300.0;
+  return in;
+}
+
+TEST(Controllers, CachedControllersAreIndependentFreshClones) {
+  const ControllerInput in = tilted_input();
+  auto flown = make_controller(ControllerKind::ThetaD, {}, 0.02);
+  Eigen::Vector3d u_flown;
+  for (int k = 0; k < 200; ++k) ASSERT_TRUE(flown->step(in, u_flown));  // integral state builds up
+  auto a = make_controller(ControllerKind::ThetaD, {}, 0.02);
+  auto b = make_controller(ControllerKind::ThetaD, {}, 0.02);
+  Eigen::Vector3d ua, ub;
+  ASSERT_TRUE(a->step(in, ua));
+  ASSERT_TRUE(b->step(in, ub));
+  EXPECT_EQ(ua, ub);
+  ASSERT_TRUE(flown->step(in, u_flown));
+  EXPECT_GT((u_flown - ua).norm(), 1e-6 * ua.norm());  // the integral of 200 cycles shows
+}
+
+TEST(Controllers, ChangedDesignFileIsSynthesizedAgain) {
+  namespace fs = std::filesystem;
+  const fs::path file = fs::temp_directory_path() / ("thetad_cache_design_" + std::to_string(::getpid()) + ".toml");
+  std::stringstream text;
+  text << std::ifstream(default_design_file()).rdbuf();
+  std::string design = text.str();
+  std::ofstream(file) << design;
+  const ControllerInput in = tilted_input();
+  Eigen::Vector3d u1, u2, u3;
+  ASSERT_TRUE(make_controller(ControllerKind::ThetaD, file, 0.02)->step(in, u1));
+  const std::string from = "q_diag = [150.0, 150.0, 150.0", to = "q_diag = [600.0, 600.0, 600.0";
+  const auto pos = design.find(from);
+  ASSERT_NE(pos, std::string::npos);
+  design.replace(pos, from.size(), to);
+  const auto t0 = fs::last_write_time(file);
+  std::ofstream(file) << design;
+  fs::last_write_time(file, t0 + std::chrono::seconds(1));  // a later stamp even on a coarse clock
+  ASSERT_TRUE(make_controller(ControllerKind::ThetaD, file, 0.02)->step(in, u2));
+  ASSERT_TRUE(make_controller(ControllerKind::ThetaD, file, 0.02)->step(in, u3));
+  fs::remove(file);
+  EXPECT_GT((u2 - u1).norm(), 1e-3 * u1.norm());  // 4x the integral weights: another gain
+  EXPECT_EQ(u2, u3);
 }
 
 }  // namespace
