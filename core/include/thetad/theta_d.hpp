@@ -319,7 +319,7 @@ class ThetaDController {
   static constexpr int kVech = detail::vech_size(N);
   using VechVector = Eigen::Matrix<double, kVech, 1>;
   using IndexList = Eigen::Matrix<int, Eigen::Dynamic, 1, 0, N, 1>;
-  using VechIndexPairs = Eigen::Matrix<int, Eigen::Dynamic, 2, 0, kVech, 2>;
+  using VechIndexList = Eigen::Matrix<int, Eigen::Dynamic, 1, 0, kVech, 1>;
   using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, N, N>;
   using IndexBlock = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, 0, N, N>;
   using VechBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kVech, kVech>;
@@ -346,7 +346,7 @@ class ThetaDController {
   IndexList s_;                 // s
   Block Arc_, Gs_;              // A~(r, c), G0(s, s)
   StateMatrix Yc_, ZG_;         // first |c| columns: Y(:, c); first |s| columns: Z_j G0(s, s)
-  VechIndexPairs jc_;           // (row, col) of the vech entries touching c, in vech order
+  VechIndexList jc_i_, jc_j_;   // (row, col) of the vech entries touching c, in vech order
   IndexBlock pos_s_;            // pos_s_(k, b): position in J_s of the entry (s_k, b)
   VechBlock Lc_, Ls_, Lsc_;     // L_h^-1(:, J_c), L_h^-1(J_s, :), L_h^-1(J_s, J_c)
   VechVector w_, t_;            // vech(W), vech(T)
@@ -523,7 +523,8 @@ void ThetaDController<Model>::setup_structure() {
     }
   const auto njc = static_cast<Index>(jc.size()), njs = static_cast<Index>(js.size());
   if (structure_.f_block) {
-    jc_.resize(njc, 2);
+    jc_i_.resize(njc);
+    jc_j_.resize(njc);
     Lc_.resize(nv, njc);
     for (Index q = 0; q < njc; ++q) {
       Lc_.col(q) = Linv.col(jc[static_cast<std::size_t>(q)]);
@@ -531,8 +532,8 @@ void ThetaDController<Model>::setup_structure() {
     for (Index j = 0, q = 0; j < n; ++j)
       for (Index i = 0; i <= j; ++i)
         if (in_c[static_cast<std::size_t>(i)] || in_c[static_cast<std::size_t>(j)]) {
-          jc_(q, 0) = static_cast<int>(i);
-          jc_(q, 1) = static_cast<int>(j);
+          jc_i_(q) = static_cast<int>(i);
+          jc_j_(q) = static_cast<int>(j);
           ++q;
         }
     wc_.setZero(njc);
@@ -680,7 +681,7 @@ ControlStatus ThetaDController<Model>::series(const StateVector& x, double t, bo
     // W_1 lives on the vech entries J_c when A~ has the F block and g~ = 0 (structure (a))
     const bool sparse_w = direct && i == 1;
     if (sparse_w) {
-      for (Index q = 0; q < jc_.rows(); ++q) wc_(q) = y_part(jc_(q, 0), jc_(q, 1));
+      for (Index q = 0; q < jc_i_.size(); ++q) wc_(q) = y_part(jc_i_(q), jc_j_(q));
     } else if (direct) {
       for (Index j = 0, q = 0; j < n; ++j)
         for (Index r = 0; r <= j; ++r) w_(q++) = (w_set ? W_(r, j) : 0.0) + y_part(r, j);
