@@ -342,10 +342,9 @@ class ThetaDController {
   ThetaDStructure structure_;
   bool structured_ = false;     // any of (a)-(c)
   IndexList f_rows_, f_cols_;   // r, c
-  IndexList cpos_;              // cpos_(j) = position of j in c, or -1
   IndexList s_;                 // s
   Block Arc_, Gs_;              // A~(r, c), G0(s, s)
-  StateMatrix Yc_, ZG_;         // first |c| columns: Y(:, c); first |s| columns: Z_j G0(s, s)
+  StateMatrix Yc_, ZG_;         // Y = T_{i-1} A~ (zero outside columns c); first |s| columns: Z_j G0(s, s)
   VechIndexList jc_i_, jc_j_;   // (row, col) of the vech entries touching c, in vech order
   IndexBlock pos_s_;            // pos_s_(k, b): position in J_s of the entry (s_k, b)
   VechBlock Lc_, Ls_, Lsc_;     // L_h^-1(:, J_c), L_h^-1(J_s, :), L_h^-1(J_s, J_c)
@@ -472,10 +471,8 @@ void ThetaDController<Model>::setup_structure() {
       f_cols_.resize(structure_.f_cols);
       for (int a = 0; a < structure_.f_rows; ++a) f_rows_(a) = v.rows[static_cast<std::size_t>(a)];
       for (int b = 0; b < structure_.f_cols; ++b) f_cols_(b) = v.cols[static_cast<std::size_t>(b)];
-      cpos_.setConstant(n, -1);
-      for (int b = 0; b < structure_.f_cols; ++b) cpos_(f_cols_(b)) = b;
       Arc_.setZero(structure_.f_rows, structure_.f_cols);
-      Yc_.setZero(n, n);  // first |c| columns used
+      Yc_.setZero(n, n);  // Y = T_{i-1} A~: only the columns c are ever written
     } else {
       std::fill(in_c.begin(), in_c.end(), 0);
     }
@@ -609,12 +606,8 @@ ControlStatus ThetaDController<Model>::series(const StateVector& x, double t, bo
   // Structure (a) with g~ = 0: vech(W_i) is formed straight from Y(:, c) (plus the G0 sum,
   // held in W_), without assembling the zero part of -(Y + Y^T).
   const bool direct = structure_.f_block && !has_gt;
-  auto y_part = [this](Index r, Index j) {  // (-(Y + Y^T))(r, j), Y = T_{i-1} A~ = Y(:, c) E_c^T
-    double v = 0.0;
-    if (cpos_(j) >= 0) v -= Yc_(r, cpos_(j));
-    if (cpos_(r) >= 0) v -= Yc_(j, cpos_(r));
-    return v;
-  };
+  // (-(Y + Y^T))(r, j), Y = T_{i-1} A~ (Yc_ holds Y: its columns outside c stay zero)
+  auto y_part = [this](Index r, Index j) { return -(Yc_(r, j) + Yc_(j, r)); };
   for (int i = 1; i <= K; ++i) {
     const auto ui = static_cast<std::size_t>(i);
     const StateMatrix& Tp = T_[ui - 1];
@@ -624,15 +617,15 @@ ControlStatus ThetaDController<Model>::series(const StateVector& x, double t, bo
       // Y(:, c_b) = sum_a T_{i-1}(:, r_a) A~(r_a, c_b); the other columns of Y are zero.
       // (Column axpys on full-length columns: fixed-size, vectorized for fixed N.)
       for (Index b = 0; b < f_cols_.size(); ++b) {
-        auto y = Yc_.col(b);
+        auto y = Yc_.col(f_cols_(b));
         y.setZero();
         for (Index a = 0; a < f_rows_.size(); ++a) y.noalias() += Arc_(a, b) * Tp.col(f_rows_(a));
       }
       if (!direct) {
         W_.setZero();
         for (Index b = 0; b < f_cols_.size(); ++b) {
-          W_.col(f_cols_(b)) -= Yc_.col(b);
-          W_.row(f_cols_(b)) -= Yc_.col(b).transpose();
+          W_.col(f_cols_(b)) -= Yc_.col(f_cols_(b));
+          W_.row(f_cols_(b)) -= Yc_.col(f_cols_(b)).transpose();
         }
         w_set = true;
       }
@@ -662,8 +655,11 @@ ControlStatus ThetaDController<Model>::series(const StateVector& x, double t, bo
           z.setZero();
           for (Index k = 0; k < ns; ++k) z.noalias() += Gs_(k, b) * Tj.col(s_(k));
         }
-        if (!w_set) W_.setZero();
-        for (Index k = 0; k < ns; ++k) W_.noalias() += ZG_.col(k) * Tk.col(s_(k)).transpose();
+        for (Index k = 0; k < ns; ++k) {
+          if (!w_set && k == 0) W_.noalias() = ZG_.col(0) * Tk.col(s_(0)).transpose();
+          else W_.noalias() += ZG_.col(k) * Tk.col(s_(k)).transpose();
+        }
+        if (!w_set && ns == 0) W_.setZero();
       } else {
         tmp_.noalias() = T_[static_cast<std::size_t>(j)] * G0_;
         if (w_set) W_.noalias() += tmp_ * T_[static_cast<std::size_t>(i - j)];
