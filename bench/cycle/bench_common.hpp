@@ -19,9 +19,9 @@ namespace thetad::bench {
 /// as the counter "allocs_per_cycle".
 class AllocationScope {
  public:
-  AllocationScope() noexcept : start_(allocation_count()) {}
+  AllocationScope() noexcept : start_(thetad::test::malloc_count()) {}
   void finish(benchmark::State& state) const {
-    const double allocs = static_cast<double>(allocation_count() - start_);
+    const double allocs = static_cast<double>(thetad::test::malloc_count() - start_);
     state.counters["allocs_per_cycle"] = benchmark::Counter(allocs, benchmark::Counter::kAvgIterations);
   }
 
