@@ -188,11 +188,11 @@ TEST(Flight, TheSimulationLoopDoesNotAllocate) {
     o.record_history = false;
     const Scenario s = find_scenario(catalog(), id);
     (void)run_scenario(s, o);  // warm the process-wide caches
-    const long before = thetad::test::allocation_count();
+    const std::uint64_t before = thetad::test::malloc_count();
     const RunResult r = run_scenario(s, o);
-    const long n = thetad::test::allocation_count() - before;
+    const std::uint64_t n = thetad::test::malloc_count() - before;
     EXPECT_FALSE(r.metrics.diverged);
-    return std::pair<long, double>(n, r.metrics.cutoff_time_s);
+    return std::pair<std::uint64_t, double>(n, r.metrics.cutoff_time_s);
   };
   for (ControllerKind k : {ControllerKind::ThetaD, ControllerKind::Pid}) {
     const auto [n_short, t_short] = count("S01", k);
