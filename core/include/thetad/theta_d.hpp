@@ -166,6 +166,14 @@ void refine_care(const Eigen::Matrix<double, N, N>& A, const Eigen::Matrix<doubl
 }
 double symmetry_tolerance(double norm) noexcept;
 
+/// True iff every entry is finite: x * 0 is +-0 for finite x and NaN for inf or NaN, so
+/// the sum is finite exactly when all entries are. Branch-free and vectorized (the
+/// online law checks its inputs, F and every T_i each cycle); no allocation.
+template <class Derived>
+[[nodiscard]] bool all_finite(const Eigen::DenseBase<Derived>& m) noexcept {
+  return std::isfinite((m.derived().array() * 0.0).sum());
+}
+
 template <class Mat>
 void check_finite(const Mat& m, const char* name) {
   if (!m.allFinite()) throw_invalid(std::string("ThetaDDesign.") + name + " has a non-finite entry");
@@ -324,6 +332,7 @@ class ThetaDController {
   using IndexBlock = Eigen::Matrix<int, Eigen::Dynamic, Eigen::Dynamic, 0, N, N>;
   using VechBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kVech, kVech>;
   using VechSub = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kVech, 1>;
+  using ConstVecMap = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 1>>;
 
   Model model_;
   Design design_;
@@ -348,6 +357,8 @@ class ThetaDController {
   VechIndexList jc_i_, jc_j_;   // (row, col) of the vech entries touching c, in vech order
   IndexBlock pos_s_;            // pos_s_(k, b): position in J_s of the entry (s_k, b)
   VechBlock Lc_, Ls_, Lsc_;     // L_h^-1(:, J_c), L_h^-1(J_s, :), L_h^-1(J_s, J_c)
+  VechBlock C1_, C1s_;          // first term precomposed: L_h^-1(:, J_c) M, L_h^-1(J_s, J_c) M
+  bool c1_ = false;             // C1_ (and C1s_ with costate_rows) in use
   VechVector w_, t_;            // vech(W), vech(T)
   VechSub wc_, ts_;             // w(J_c), t(J_s)
 };
@@ -534,6 +545,33 @@ void ThetaDController<Model>::setup_structure() {
           ++q;
         }
     wc_.setZero(njc);
+    // The first term with g~ = 0: w(J_c) of W_1 = -(Y + Y^T), Y = T0 A~, is linear in the
+    // nr x nc entries of A~(r, c), w(J_c) = M vec(A~(r, c)), so
+    // vech(T_1) = eps_1 (L_h^-1(:, J_c) M) vec(A~(r, c)): one nv x (nr nc) product instead
+    // of forming Y and an nv x |J_c| product. Used when nr nc < |J_c| (RLV: 18 < 24).
+    const Index nr = f_rows_.size(), nc = f_cols_.size();
+    if (nr * nc < njc) {
+      VechBlock M = VechBlock::Zero(njc, nr * nc);
+      const StateMatrix& T0 = T_[0];
+      for (Index q = 0; q < njc; ++q) {
+        const Index r = jc_i_(q), j = jc_j_(q);
+        for (Index b = 0; b < nc; ++b)
+          for (Index a = 0; a < nr; ++a) {
+            double d = 0.0;  // d w_q / d A~(r_a, c_b), w_q = -(Y(r, j) + Y(j, r))
+            if (j == f_cols_(b)) d -= T0(r, f_rows_(a));
+            if (r == f_cols_(b)) d -= T0(j, f_rows_(a));
+            M(q, a + b * nr) = d;
+          }
+      }
+      C1_.noalias() = Lc_ * M;
+      c1_ = true;
+      if (design_.input_form == InputForm::ScheduledG && structure_.g_support) {
+        VechBlock Lsc(njs, njc);
+        for (Index b = 0; b < njc; ++b)
+          for (Index a = 0; a < njs; ++a) Lsc(a, b) = Linv(js[static_cast<std::size_t>(a)], jc[static_cast<std::size_t>(b)]);
+        C1s_.noalias() = Lsc * M;
+      }
+    }
   }
   if (design_.input_form == InputForm::ScheduledG && structure_.g_support) {
     structure_.costate_rows = true;
@@ -570,14 +608,14 @@ const typename ThetaDController<Model>::StateMatrix& ThetaDController<Model>::T(
 template <SdcModel Model>
 ControlStatus ThetaDController<Model>::series(const StateVector& x, double t, bool rows_only_last) noexcept {
   using Index = Eigen::Index;
-  if (!x.allFinite() || !std::isfinite(t) || x.size() != model_.states())
+  if (x.size() != model_.states() || !detail::all_finite(x) || !std::isfinite(t))
     return ControlStatus::NonFiniteInput;
   const int K = design_.terms;
   if (K == 0) return ControlStatus::Ok;
   const Index n = model_.states();
 
   model_.F(x, t, F_);
-  if (!F_.allFinite()) return ControlStatus::NonFiniteModel;
+  if (!detail::all_finite(F_)) return ControlStatus::NonFiniteModel;
   if (structure_.f_block) {  // only the block A~(r, c) is nonzero (structure (a))
     for (Index b = 0; b < f_cols_.size(); ++b)
       for (Index a = 0; a < f_rows_.size(); ++a)
@@ -612,11 +650,13 @@ ControlStatus ThetaDController<Model>::series(const StateVector& x, double t, bo
     const auto ui = static_cast<std::size_t>(i);
     const StateMatrix& Tp = T_[ui - 1];
     bool w_set = false;  // W_ holds a part of W_i
+    // The first term from the precomposed C1 (setup_structure): no Y, no W_1.
+    const bool precomposed = c1_ && direct && i == 1;
     // -(T_{i-1} A~ + A~^T T_{i-1}) = -(Y + Y^T), Y = T_{i-1} A~ (T_{i-1} symmetric)
     if (structure_.f_block) {
       // Y(:, c_b) = sum_a T_{i-1}(:, r_a) A~(r_a, c_b); the other columns of Y are zero.
       // (Column axpys on full-length columns: fixed-size, vectorized for fixed N.)
-      for (Index b = 0; b < f_cols_.size(); ++b) {
+      for (Index b = 0; b < f_cols_.size() && !precomposed; ++b) {
         auto y = Yc_.col(f_cols_(b));
         y.setZero();
         for (Index a = 0; a < f_rows_.size(); ++a) y.noalias() += Arc_(a, b) * Tp.col(f_rows_(a));
@@ -676,33 +716,40 @@ ControlStatus ThetaDController<Model>::series(const StateVector& x, double t, bo
     }
     // W_1 lives on the vech entries J_c when A~ has the F block and g~ = 0 (structure (a))
     const bool sparse_w = direct && i == 1;
-    if (sparse_w) {
+    const ConstVecMap arc(Arc_.data(), Arc_.size());  // vec(A~(r, c)), column-major
+    if (precomposed) {
+      // vech(T_1) straight from vec(A~(r, c)) below
+    } else if (sparse_w) {
       for (Index q = 0; q < jc_i_.size(); ++q) wc_(q) = y_part(jc_i_(q), jc_j_(q));
-    } else if (direct) {
-      for (Index j = 0, q = 0; j < n; ++j)
-        for (Index r = 0; r <= j; ++r) w_(q++) = (w_set ? W_(r, j) : 0.0) + y_part(r, j);
     } else {
-      for (Index j = 0, q = 0; j < n; ++j)
-        for (Index r = 0; r <= j; ++r) w_(q++) = W_(r, j);
+      if (direct) {  // W_ holds the G0 sum (if any); add -(Y + Y^T), nonzero on rows/cols c
+        if (!w_set) W_.setZero();
+        for (Index b = 0; b < f_cols_.size(); ++b) {
+          const Index cb = f_cols_(b);
+          W_.col(cb) -= Yc_.col(cb);
+          W_.row(cb) -= Yc_.col(cb).transpose();
+        }
+      }
+      // vech(W): the upper triangle column by column, one contiguous segment per column
+      for (Index j = 0, q = 0; j < n; q += j + 1, ++j) w_.segment(q, j + 1) = W_.col(j).head(j + 1);
     }
     if (rows_only_last && i == K) {  // only the rows J_s of vech(T_K) (structure (c))
-      if (sparse_w) ts_.noalias() = eps * (Lsc_ * wc_);
+      if (precomposed) ts_.noalias() = eps * (C1s_ * arc);
+      else if (sparse_w) ts_.noalias() = eps * (Lsc_ * wc_);
       else ts_.noalias() = eps * (Ls_ * w_);
-      if (!ts_.allFinite()) return ControlStatus::NonFiniteResult;
+      if (!detail::all_finite(ts_)) return ControlStatus::NonFiniteResult;
       break;
     }
-    if (sparse_w) t_.noalias() = eps * (Lc_ * wc_);
+    if (precomposed) t_.noalias() = eps * (C1_ * arc);
+    else if (sparse_w) t_.noalias() = eps * (Lc_ * wc_);
     else t_.noalias() = eps * (Linv * w_);
-    StateMatrix& Ti = T_[ui];
-    for (Index j = 0, q = 0; j < n; ++j)
-      for (Index r = 0; r <= j; ++r, ++q) {
-        Ti(r, j) = t_(q);
-        Ti(j, r) = t_(q);
-      }
+    StateMatrix& Ti = T_[ui];  // unvech: the upper triangle by columns, then mirrored
+    for (Index j = 0, q = 0; j < n; q += j + 1, ++j) Ti.col(j).head(j + 1) = t_.segment(q, j + 1);
+    Ti.template triangularView<Eigen::StrictlyLower>() = Ti.transpose();
   }
   const int full_terms = rows_only_last ? K - 1 : K;
   for (int i = 1; i <= full_terms; ++i)
-    if (!T_[static_cast<std::size_t>(i)].allFinite()) return ControlStatus::NonFiniteResult;
+    if (!detail::all_finite(T_[static_cast<std::size_t>(i)])) return ControlStatus::NonFiniteResult;
   return ControlStatus::Ok;
 }
 

@@ -1,6 +1,9 @@
 #include "thetad/verify/campaign.hpp"
 
 #include <omp.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #include <algorithm>
 #include <cctype>
@@ -380,6 +383,10 @@ CampaignOutcome run_campaign(const CampaignPlan& plan, const fs::path& out_dir, 
   const auto nr = static_cast<std::size_t>(plan.config.runs);
   const std::size_t total = plan.total_runs();
   const int jobs = plan.config.jobs > 0 ? plan.config.jobs : omp_get_num_procs();
+#if defined(__GLIBC__)
+  // Keep freed heap pages between runs instead of trimming them (see campaign.hpp).
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
 
   write_file_atomic(out_dir / "campaign.json", dump_json(plan_to_json(plan)));
 

@@ -80,27 +80,21 @@ bool ActuatorBank::step(const EffectorVector& command, double h) noexcept {
     decay_h_ = h;
     decay_lag_ = lag;
   }
-  bool limited = false;
-  for (int j = 0; j < kNumEffectors; ++j) {
-    if (locked[j]) {
-      position[j] = lock_position[j];
-      continue;
-    }
-    const double c = std::clamp(command[j], lo[j], hi[j]);
-    if (c != command[j]) limited = true;
-    // exact first-order-lag response over h, then the rate limit
-    const double target = c + (position[j] - c) * decay_[j];
-    double d = target - position[j];
-    const double dmax = rate[j] * h;
-    if (d > dmax) {
-      d = dmax;
-      limited = true;
-    } else if (d < -dmax) {
-      d = -dmax;
-      limited = true;
-    }
-    position[j] = std::clamp(position[j] + d, lo[j], hi[j]);
-  }
+  // Element-wise and branch-free (this runs every integration step): for finite inputs
+  // and lo <= hi, max/min equal std::clamp and the comparisons below the branches of a
+  // per-effector loop.
+  using Array = Eigen::Array<double, kNumEffectors, 1>;
+  const Array lo_a = lo.array(), hi_a = hi.array(), pos = position.array();
+  const Array c = command.array().max(lo_a).min(hi_a);
+  // exact first-order-lag response over h, then the rate limit
+  const Array d0 = (c + (pos - c) * decay_.array()) - pos;
+  const Array dmax = rate.array() * h;
+  const Array d = d0.min(dmax).max(-dmax);
+  const Array next = (pos + d).max(lo_a).min(hi_a);
+  // a locked effector holds its lock position and is not counted as limited
+  const bool limited =
+      ((c != command.array() || d0 > dmax || d0 < -dmax) && !locked.array()).any();
+  position = locked.select(lock_position, next.matrix());
   return limited;
 }
 

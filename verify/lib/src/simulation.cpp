@@ -145,7 +145,12 @@ Eigen::Vector3d wind_at(const std::vector<Wind>& winds, const std::vector<Eigen:
   return w;
 }
 
-double wrap_pi(double a) { return std::remainder(a, 2.0 * kPi); }
+double wrap_pi(double a) {
+  // remainder() returns a unchanged on [-pi, pi] (2 pi is kPi doubled exactly); the
+  // test skips the slow libm call on the common path with the same result.
+  if (a >= -kPi && a <= kPi) return a;
+  return std::remainder(a, 2.0 * kPi);
+}
 
 /// A 3-2-1 attitude has two Euler triples, (phi, theta, psi) and
 /// (phi + pi, pi - theta, psi + pi). asin() returns |theta| <= 90 deg, so a vehicle

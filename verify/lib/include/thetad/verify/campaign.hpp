@@ -106,6 +106,10 @@ struct CampaignHooks {
 /// Runs the plan into `out_dir` (which must exist and be writable), writing each
 /// run as it finishes and, when all finished, summary.json and timing.json.
 /// Throws std::runtime_error on an I/O failure or a failed run (first by run order).
+/// With glibc it raises malloc's trim threshold (M_TRIM_THRESHOLD, 256 MiB) for the
+/// process: every run allocates and frees a few hundred kB (controller clone, history),
+/// which glibc otherwise returns to the kernel and faults back in on the next run
+/// (measured: ~100 page faults per run, ~4% of a 46 x 25 campaign's wall time).
 [[nodiscard]] CampaignOutcome run_campaign(const CampaignPlan& plan, const std::filesystem::path& out_dir,
                                            const CampaignHooks& hooks = {});
 
