@@ -148,7 +148,11 @@ Eigen::Vector3d wind_at(const std::vector<Wind>& winds, const std::vector<Eigen:
 double wrap_pi(double a) {
   // remainder() returns a unchanged on [-pi, pi] (2 pi is kPi doubled exactly); the
   // test skips the slow libm call on the common path with the same result.
+  // On (pi, 2 pi] and [-2 pi, -pi) the result is a -+ 2 pi, which is exact (Sterbenz),
+  // as remainder() is: the Euler-branch sums e + pi land there.
   if (a >= -kPi && a <= kPi) return a;
+  if (a > kPi && a <= 2.0 * kPi) return a - 2.0 * kPi;
+  if (a < -kPi && a >= -2.0 * kPi) return a + 2.0 * kPi;
   return std::remainder(a, 2.0 * kPi);
 }
 

@@ -35,45 +35,68 @@ Eigen::Vector3d angular_acceleration(const Eigen::Matrix3d& I, const Eigen::Matr
   return angular_acceleration(FactoredInertia(I), Idot, omega, torque);
 }
 
-namespace {
-
-struct Deriv {
-  Eigen::Vector4d qdot;  // (w, x, y, z)
-  Eigen::Vector3d wdot;
-};
-
-inline Eigen::Vector4d qcoeffs(const Eigen::Quaterniond& q) { return {q.w(), q.x(), q.y(), q.z()}; }
-
-inline Eigen::Vector4d quat_rate(const Eigen::Vector4d& q, const Eigen::Vector3d& w) {
-  // q-dot = 1/2 q (x) [0, w]
-  const double qw = q[0], qx = q[1], qy = q[2], qz = q[3];
-  return 0.5 * Eigen::Vector4d(-qx * w[0] - qy * w[1] - qz * w[2],
-                               qw * w[0] + qy * w[2] - qz * w[1],
-                               qw * w[1] + qz * w[0] - qx * w[2],
-                               qw * w[2] + qx * w[1] - qy * w[0]);
-}
-
-inline Deriv deriv(const Eigen::Vector4d& q, const Eigen::Vector3d& w, const FactoredInertia& I,
-                   const Eigen::Matrix3d& Idot, const Eigen::Vector3d& tau) {
-  return {quat_rate(q, w), angular_acceleration(I, Idot, w, tau)};
-}
-
-}  // namespace
-
 void rk4_step(RigidBodyState& s, const Eigen::Vector3d& torque, const InertiaSamples& in, double h) noexcept {
   rk4_step(s, torque, FactoredInertia(in.start), FactoredInertia(in.mid), FactoredInertia(in.end), in.rate, h);
 }
 
+namespace {
+
+// One RK4 stage in plain scalars: q-dot = 1/2 q (x) [0, w] and
+// I w-dot = tau - w x (I w) - I-dot w (angular_acceleration above). Eigen's 3-vector
+// expressions shuffled and spilled here (the step was ~15% of a campaign's time); the
+// operations and their order are those the Eigen form evaluated, so the trajectories are
+// bit-identical to it (checked on a 46-scenario campaign's summary and run files).
+struct Stage {
+  double q[4];  // (w, x, y, z) rate
+  double w[3];  // omega-dot
+};
+
+inline void stage(const double q[4], const double w[3], const FactoredInertia& I, const Eigen::Matrix3d& Id,
+                  const double tau[3], Stage& k) noexcept {
+  const Eigen::Matrix3d& J = I.I;
+  const double h0 = J(0, 0) * w[0] + J(0, 1) * w[1] + J(0, 2) * w[2];
+  const double h1 = J(1, 0) * w[0] + J(1, 1) * w[1] + J(1, 2) * w[2];
+  const double h2 = J(2, 0) * w[0] + J(2, 1) * w[1] + J(2, 2) * w[2];
+  const double d0 = Id(0, 0) * w[0] + Id(0, 1) * w[1] + Id(0, 2) * w[2];
+  const double d1 = Id(1, 0) * w[0] + Id(1, 1) * w[1] + Id(1, 2) * w[2];
+  const double d2 = Id(2, 0) * w[0] + Id(2, 1) * w[1] + Id(2, 2) * w[2];
+  const Eigen::Vector3d rhs((tau[0] - (w[1] * h2 - w[2] * h1)) - d0, (tau[1] - (w[2] * h0 - w[0] * h2)) - d1,
+                            (tau[2] - (w[0] * h1 - w[1] * h0)) - d2);
+  const Eigen::Vector3d a = I.solve(rhs);
+  k.w[0] = a[0];
+  k.w[1] = a[1];
+  k.w[2] = a[2];
+  const double qw = q[0], qx = q[1], qy = q[2], qz = q[3];
+  k.q[0] = 0.5 * (-qx * w[0] - qy * w[1] - qz * w[2]);
+  k.q[1] = 0.5 * (qw * w[0] + qy * w[2] - qz * w[1]);
+  k.q[2] = 0.5 * (qw * w[1] + qz * w[0] - qx * w[2]);
+  k.q[3] = 0.5 * (qw * w[2] + qx * w[1] - qy * w[0]);
+}
+
+}  // namespace
+
 void rk4_step(RigidBodyState& s, const Eigen::Vector3d& torque, const FactoredInertia& start,
               const FactoredInertia& mid, const FactoredInertia& end, const Eigen::Matrix3d& rate, double h) noexcept {
-  const Eigen::Vector4d q0 = qcoeffs(s.q);
-  const Eigen::Vector3d w0 = s.omega;
-  const Deriv k1 = deriv(q0, w0, start, rate, torque);
-  const Deriv k2 = deriv(q0 + 0.5 * h * k1.qdot, w0 + 0.5 * h * k1.wdot, mid, rate, torque);
-  const Deriv k3 = deriv(q0 + 0.5 * h * k2.qdot, w0 + 0.5 * h * k2.wdot, mid, rate, torque);
-  const Deriv k4 = deriv(q0 + h * k3.qdot, w0 + h * k3.wdot, end, rate, torque);
-  Eigen::Vector4d q1 = q0 + (h / 6.0) * (k1.qdot + 2.0 * k2.qdot + 2.0 * k3.qdot + k4.qdot);
-  s.omega = w0 + (h / 6.0) * (k1.wdot + 2.0 * k2.wdot + 2.0 * k3.wdot + k4.wdot);
+  const double q0[4] = {s.q.w(), s.q.x(), s.q.y(), s.q.z()};
+  const double w0[3] = {s.omega[0], s.omega[1], s.omega[2]};
+  const double tau[3] = {torque[0], torque[1], torque[2]};
+  const double hh = 0.5 * h;
+  Stage k1, k2, k3, k4;
+  double q[4], w[3];
+  stage(q0, w0, start, rate, tau, k1);
+  for (int i = 0; i < 4; ++i) q[i] = q0[i] + hh * k1.q[i];
+  for (int i = 0; i < 3; ++i) w[i] = w0[i] + hh * k1.w[i];
+  stage(q, w, mid, rate, tau, k2);
+  for (int i = 0; i < 4; ++i) q[i] = q0[i] + hh * k2.q[i];
+  for (int i = 0; i < 3; ++i) w[i] = w0[i] + hh * k2.w[i];
+  stage(q, w, mid, rate, tau, k3);
+  for (int i = 0; i < 4; ++i) q[i] = q0[i] + h * k3.q[i];
+  for (int i = 0; i < 3; ++i) w[i] = w0[i] + h * k3.w[i];
+  stage(q, w, end, rate, tau, k4);
+  const double h6 = h / 6.0;
+  Eigen::Vector4d q1;
+  for (int i = 0; i < 4; ++i) q1[i] = q0[i] + h6 * (((k1.q[i] + 2.0 * k2.q[i]) + 2.0 * k3.q[i]) + k4.q[i]);
+  for (int i = 0; i < 3; ++i) s.omega[i] = w0[i] + h6 * (((k1.w[i] + 2.0 * k2.w[i]) + 2.0 * k3.w[i]) + k4.w[i]);
   q1.normalize();
   s.q = Eigen::Quaterniond(q1[0], q1[1], q1[2], q1[3]);
 }
