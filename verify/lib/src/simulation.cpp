@@ -85,13 +85,20 @@ Draw draw_dispersions(const Dispersions& d, Rng& rng) {
   return w;
 }
 
-Eigen::Matrix3d scaled_inertia(const Eigen::Matrix3d& I, const Eigen::Vector4d& s) {
-  Eigen::Matrix3d J = I;
-  J(0, 0) *= s[0];
-  J(1, 1) *= s[1];
-  J(2, 2) *= s[2];
-  J(0, 2) *= s[3];
-  J(2, 0) *= s[3];
+/// The dispersed truth inertia at p (or, with slope, its d/dtau times `factor`):
+/// the table's Ixx, Iyy, Izz, Ixz scaled by s = (sxx, syy, szz, sxz), built in place
+/// (this runs twice per integration step). Equals Vehicle::inertia(p) (inertia_slope)
+/// scaled entry-wise.
+Eigen::Matrix3d scaled_inertia(const Vehicle& v, const Table::Point& p, const Eigen::Vector4d& s, bool slope = false,
+                               double factor = 1.0) {
+  const Table& tb = v.trajectory;
+  auto val = [&](int col) { return slope ? tb.slope_at(col, p) : tb.at(col, p); };
+  Eigen::Matrix3d J = Eigen::Matrix3d::Zero();
+  J(0, 0) = val(kIxx) * s[0];
+  J(1, 1) = val(kIyy) * s[1];
+  J(2, 2) = val(kIzz) * s[2];
+  J(0, 2) = J(2, 0) = -val(kIxz) * s[3];
+  if (slope) J *= factor;
   return J;
 }
 
@@ -314,7 +321,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   // Truth inertia (dispersed) at the current tau with its factorization: the end of
   // one RK4 step is the start of the next.
   const Eigen::Vector4d& is = draw.inertia_scale;
-  FactoredInertia I_start(scaled_inertia(veh.inertia(at_tau), is)), I_mid, I_end;
+  FactoredInertia I_start(scaled_inertia(veh, at_tau, is)), I_mid, I_end;
 
   while (tau < veh.tau_meco_s && t < kMaxTime) {
     // ---------------- controller cycle (50 Hz, zero-order hold) ----------------
@@ -424,9 +431,9 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       const double tau_mid = tau0 + 0.5 * dtau, tau1 = tau0 + dtau;
       const Table::Point at_mid = veh.trajectory.locate(tau_mid, at_tau);
       const Table::Point at_end = veh.trajectory.locate(tau1, at_mid);
-      I_mid.set(scaled_inertia(veh.inertia(at_mid), is));
-      I_end.set(scaled_inertia(veh.inertia(at_end), is));
-      const Eigen::Matrix3d I_rate = scaled_inertia(veh.inertia_slope(at_mid), is) * thr;
+      I_mid.set(scaled_inertia(veh, at_mid, is));
+      I_end.set(scaled_inertia(veh, at_end, is));
+      const Eigen::Matrix3d I_rate = scaled_inertia(veh, at_mid, is, true, thr);
 
       // effectors (locks applied by time)
       for (const auto& lk : sc.locks) {

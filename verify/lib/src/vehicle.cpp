@@ -21,6 +21,14 @@ Table::Table(std::vector<double> x, std::vector<std::vector<double>> columns) : 
   for (const auto& c : cols_) {
     if (c.size() != x_.size()) throw std::invalid_argument("Table: every column needs x.size() entries");
   }
+  // Segment slopes once (slope_at() runs every integration step); the same expression
+  // as slope(), so the values are identical.
+  slopes_.reserve(cols_.size());
+  for (const auto& c : cols_) {
+    std::vector<double> s(x_.size() - 1);
+    for (std::size_t i = 0; i + 1 < x_.size(); ++i) s[i] = (c[i + 1] - c[i]) / (x_[i + 1] - x_[i]);
+    slopes_.push_back(std::move(s));
+  }
 }
 
 std::size_t Table::segment(double x) const noexcept {

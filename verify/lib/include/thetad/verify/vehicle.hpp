@@ -53,8 +53,7 @@ class Table {
   /// Segment slope at p: equals slope(column, x).
   [[nodiscard]] double slope_at(int column, const Point& p) const noexcept {
     if (p.side != 0) return 0.0;
-    const auto& c = cols_[static_cast<std::size_t>(column)];
-    return (c[p.i + 1] - c[p.i]) / (x_[p.i + 1] - x_[p.i]);
+    return slopes_[static_cast<std::size_t>(column)][p.i];
   }
   [[nodiscard]] double x_front() const noexcept { return x_.front(); }
   [[nodiscard]] double x_back() const noexcept { return x_.back(); }
@@ -66,6 +65,7 @@ class Table {
   [[nodiscard]] std::size_t segment(double x) const noexcept;
   std::vector<double> x_;
   std::vector<std::vector<double>> cols_;
+  std::vector<std::vector<double>> slopes_;  // per column, per segment: (c[i+1] - c[i]) / (x[i+1] - x[i])
 };
 
 /// Column indices of Vehicle::trajectory (keyed by tau).
