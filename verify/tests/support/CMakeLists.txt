@@ -2,7 +2,9 @@
 add_library(thetad_catch_main STATIC catch_main.cpp)
 target_include_directories(thetad_catch_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(thetad_catch_main PUBLIC Catch2::Catch2 Eigen3::Eigen)
-thetad_configure_target(thetad_catch_main)
+# Catch2's own runner: not our code, so no sanitizer or gcov instrumentation (it is the
+# slowest file of the instrumented build otherwise); the specs linking it are instrumented.
+thetad_configure_target(thetad_catch_main UNINSTRUMENTED)
 
 # The malloc-level heap-allocation counter (alloc_counter.hpp). An OBJECT library, so the
 # interposed malloc family is always linked into the test executable that uses it.

@@ -1,9 +1,17 @@
 # theta-D core tests (issue 3): GoogleTest units and Catch2 specs.
+# The test models' controllers, compiled once for the unit tests (theta_d_instances.hpp).
+add_library(theta_d_test_instances OBJECT theta_d_instances.cpp)
+target_link_libraries(theta_d_test_instances PUBLIC thetad::core)
+thetad_configure_target(theta_d_test_instances)
+if(NOT THETAD_CORE_TESTS)
+  set_target_properties(theta_d_test_instances PROPERTIES EXCLUDE_FROM_ALL ON)
+endif()
 thetad_add_gtest(theta_d_test
   SOURCES theta_d_test.cpp theta_d_status_test.cpp rlv_model_test.cpp structure_test.cpp
-  LIBS thetad::core thetad::reference LABELS unit)
+  LIBS theta_d_test_instances thetad::core thetad::reference LABELS unit)
 # own executable: it replaces the global operator new to count allocations
-thetad_add_gtest(theta_d_alloc_test SOURCES theta_d_alloc_test.cpp LIBS thetad::core thetad::reference LABELS unit)
+thetad_add_gtest(theta_d_alloc_test SOURCES theta_d_alloc_test.cpp
+  LIBS theta_d_test_instances thetad::core thetad::reference LABELS unit)
 # the paper's table, read through the design-file loader (thetad::verify)
 thetad_add_gtest(theta_d_paper_table_test SOURCES paper_table_test.cpp LIBS thetad::verify LABELS data)
 # Near-optimality against analytic optima (Doyle-Primbs oscillator, scalar cubic);

@@ -18,6 +18,7 @@
 #include <string>
 
 #include "test_models.hpp"
+#include "theta_d_instances.hpp"
 #include "thetad/rlv_model.hpp"
 #include "thetad/theta_d.hpp"
 

@@ -12,6 +12,7 @@
 #include <new>
 
 #include "test_models.hpp"
+#include "theta_d_instances.hpp"
 #include "thetad/reference/sdre.hpp"
 #include "thetad/rlv_model.hpp"
 #include "thetad/theta_d.hpp"

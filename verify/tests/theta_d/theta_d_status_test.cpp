@@ -17,6 +17,7 @@
 #include <string>
 
 #include "test_models.hpp"
+#include "theta_d_instances.hpp"
 #include "thetad/lyapunov.hpp"
 #include "thetad/lyapunov_operator.hpp"
 #include "thetad/reference/sdre.hpp"

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "test_models.hpp"
+#include "theta_d_instances.hpp"
 #include "thetad/lyapunov.hpp"
 #include "thetad/reference/sdre.hpp"
 #include "thetad/rlv_model.hpp"
