@@ -12,6 +12,12 @@ function(thetad_configure_target target)
   # (GCC PR 105329, fixed in GCC 13); it is not about our code.
   target_compile_options(${target} PRIVATE
     $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
+  if(THETAD_SANITIZE OR THETAD_COVERAGE)
+    # GCC 12 at -O1 with instrumentation reports -Wmaybe-uninitialized inside Eigen's
+    # fixed-size evaluators (e.g. care_residual's 9x9 products); the Release -Werror
+    # build (preset ci) keeps the warning on and is clean.
+    target_compile_options(${target} PRIVATE $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
+  endif()
   if(THETAD_SANITIZE)
     if(NOT ARG_UNINSTRUMENTED)
       target_compile_options(${target} PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
