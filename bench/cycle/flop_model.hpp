@@ -4,7 +4,9 @@
 //  * general (exploit_structure = false, or a model without structure): every product at
 //    its full dense size;
 //  * structured (the RLV by default; ThetaDStructure): T_{i-1} A~ as T(:, r) A~(r, c),
-//    T_j G0 T_k as Z_j G0(s,s) Z_k^T, T_1 from the |J_c| nonzero vech entries of W_1, and in
+//    T_j G0 T_k as Z_j G0(s,s) Z_k^T, T_1 straight from vec(A~(r, c)) through the map
+//    L_h^-1(:, J_c) M precomposed at synthesis (when |r||c| < |J_c|; else from the |J_c|
+//    nonzero vech entries of W_1), and in
 //    control() only the |J_s| vech rows of T_K and the rows s of P x.
 // Not counted: the model's F(x,t) evaluation (S(γ) trigonometry, I⁻¹ΩI), ε_i's exp, the
 // gathers/scatters and the finiteness checks -- so the GFLOP/s derived from this count is a
@@ -51,9 +53,10 @@ struct ThetaDFlopModel {
     for (int i = 1; i <= terms; ++i) {
       const std::uint64_t ui = static_cast<std::uint64_t>(i);
       const bool last = i == terms;
-      f += 2 * N * r * c + 2 * N * c;             // Y(:, c) = T(:, r) A~(r, c); W -= Y + Y^T
+      const bool precomposed = i == 1 && r * c < jc;  // vech(T_1) = eps_1 C_1 vec(A~(r, c))
+      if (!precomposed) f += 2 * N * r * c + 2 * N * c;  // Y(:, c) = T(:, r) A~(r, c); W -= Y + Y^T
       f += (ui - 1) * (2 * N * S * S + 2 * N * N * S);  // sum_j Z_j G_s Z_{i-j}^T
-      const std::uint64_t rows = last ? js : nv, cols = i == 1 ? jc : nv;
+      const std::uint64_t rows = last ? js : nv, cols = i == 1 ? (precomposed ? r * c : jc) : nv;
       f += 2 * rows * cols + rows;                // L_h^-1 block times w, times eps_i
     }
     f += static_cast<std::uint64_t>(terms + 1) * 2 * N * S;  // lambda(s) = sum_i T_i(s, :) x
