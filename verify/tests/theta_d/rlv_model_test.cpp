@@ -1,6 +1,6 @@
 // Unit tests of the paper's RLV attitude SDC model (core/include/thetad/rlv_model.hpp):
 // Eqs. (21)-(29) against independent physics, the scheduled-G input map, the theta = 90
-// deg guard, and the error-rotation angles.
+// deg guard, the error-rotation angles, and the online law's detail::all_finite check.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 false positive in Eigen rcond (CareSolver<9>)
 #pragma GCC diagnostic ignored "-Wrestrict"  // GCC 12 false positive on "literal" + std::string at -O3
@@ -10,6 +10,7 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
@@ -177,6 +178,33 @@ TEST(RlvErrorAngles, AreWrappedToMinusPiPi) {
                                                        Eigen::Vector3d(u(rng), u(rng) / 3, u(rng)));
     EXPECT_TRUE((a.array() > -std::numbers::pi).all() && (a.array() <= std::numbers::pi).all());
   }
+}
+
+// detail::all_finite (the online law's branch-free finiteness check, sum of x * 0) against
+// Eigen's allFinite on every position of NaN, +inf, -inf, and on finite extremes.
+TEST(ThetaDDetail, AllFiniteAgreesWithAllFiniteForEveryEntryAndKindOfNonFinite) {
+  using L = std::numeric_limits<double>;
+  Eigen::Matrix<double, 9, 9> m = Eigen::Matrix<double, 9, 9>::Constant(1.0);
+  m(0, 0) = L::max();
+  m(1, 1) = -L::max();
+  m(2, 2) = L::denorm_min();
+  m(3, 3) = -0.0;
+  ASSERT_TRUE(m.allFinite());
+  EXPECT_TRUE(thetad::detail::all_finite(m));
+  for (double bad : {L::quiet_NaN(), L::infinity(), -L::infinity()}) {
+    for (Eigen::Index k = 0; k < m.size(); ++k) {
+      Eigen::Matrix<double, 9, 9> b = m;
+      b.data()[k] = bad;
+      ASSERT_FALSE(b.allFinite());
+      EXPECT_FALSE(thetad::detail::all_finite(b)) << "entry " << k << " = " << bad;
+    }
+  }
+  Eigen::VectorXd v = Eigen::VectorXd::Zero(45);
+  EXPECT_TRUE(thetad::detail::all_finite(v));
+  v(44) = -L::infinity();
+  EXPECT_FALSE(thetad::detail::all_finite(v));
+  EXPECT_TRUE(thetad::detail::all_finite(Eigen::VectorXd()));  // empty: vacuously finite, as allFinite
+  EXPECT_TRUE(Eigen::VectorXd().allFinite());
 }
 
 TEST(RlvModel, RejectsBadParameters) {
