@@ -11,5 +11,5 @@ target_include_directories(thetad_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_compile_features(thetad_core PUBLIC cxx_std_20)
-target_link_libraries(thetad_core PUBLIC Eigen3::Eigen PRIVATE LAPACK::LAPACK)
+target_link_libraries(thetad_core PUBLIC Eigen3::Eigen PRIVATE LAPACK::LAPACK ${CMAKE_DL_LIBS})  # dl: lapack_backend.cpp
 thetad_configure_target(thetad_core)

@@ -18,6 +18,7 @@
 // scaling and the nominal case's duration (an estimate, stated as such).
 #include <benchmark/benchmark.h>
 #include <omp.h>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -25,6 +26,7 @@
 #include <filesystem>
 #include <string>
 
+#include "thetad/lapack_backend.hpp"
 #include "thetad/verify/campaign.hpp"
 #include "thetad/verify/simulation.hpp"
 
@@ -74,6 +76,48 @@ void Campaign(benchmark::State& state) {
 }
 BENCHMARK(Campaign)->Args({46, 100})->Args({46, 4})->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
 
+// CampaignSdre: the SDRE-only campaign over eight scenarios that span the families (S01, S05,
+// S08, S20, S24, S33, S41, S45) x 2 runs, the case in which OpenBLAS's own thread pool fought
+// the campaign's workers (issue 10, item 6: 54.8 s wall, 33 s system time, against 9.9 s with
+// one BLAS thread). bench/report runs it once per backend. Counters: wall_s, user_s and sys_s
+// (getrusage of the whole process during the campaign: a thread fight shows as system time).
+void CampaignSdre(benchmark::State& state) {
+  tv::CampaignConfig cfg;
+  cfg.controllers = {"sdre"};
+  cfg.runs = 2;
+  cfg.seed = 20040101;
+  cfg.history_runs = 0;
+  cfg.compare_with_sdre = false;
+  cfg.scenarios = {"S01", "S05", "S08", "S20", "S24", "S33", "S41", "S45"};
+  const tv::CampaignPlan plan = tv::plan_campaign(cfg);
+  const fs::path out = fs::temp_directory_path() / ("thetad_bench_campaign_sdre_" + std::to_string(::getpid()));
+  double wall = 0.0, user = 0.0, sys = 0.0;
+  for (auto _ : state) {
+    fs::remove_all(out);
+    fs::create_directories(out);
+    rusage r0{}, r1{};
+    getrusage(RUSAGE_SELF, &r0);
+    const auto t0 = std::chrono::steady_clock::now();
+    const tv::CampaignOutcome r = tv::run_campaign(plan, out);
+    wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    getrusage(RUSAGE_SELF, &r1);
+    auto secs = [](const timeval& a, const timeval& b) {
+      return static_cast<double>(b.tv_sec - a.tv_sec) + 1e-6 * static_cast<double>(b.tv_usec - a.tv_usec);
+    };
+    user = secs(r0.ru_utime, r1.ru_utime);
+    sys = secs(r0.ru_stime, r1.ru_stime);
+    benchmark::DoNotOptimize(r.passed);
+  }
+  fs::remove_all(out);
+  state.counters["runs"] = static_cast<double>(plan.total_runs());
+  state.counters["wall_s"] = wall;
+  state.counters["user_s"] = user;
+  state.counters["sys_s"] = sys;
+  state.counters["threads"] = omp_get_num_procs();
+  state.SetLabel(thetad::loaded_lapack_backend().family);
+}
+BENCHMARK(CampaignSdre)->Iterations(1)->Unit(benchmark::kSecond)->UseRealTime();
+
 void SimulatedSecondsPerWallSecond(benchmark::State& state, tv::ControllerKind kind) {
   const std::vector<tv::Scenario> catalog = tv::load_catalog();
   const tv::Scenario& nominal = tv::find_scenario(catalog, "S01");
@@ -102,4 +146,13 @@ BENCHMARK_CAPTURE(SimulatedSecondsPerWallSecond, pid, tv::ControllerKind::Pid)->
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // run_campaign limits BLAS/LAPACK to one thread itself; the context records the library.
+  benchmark::AddCustomContext("lapack", thetad::describe(thetad::loaded_lapack_backend()));
+  benchmark::AddCustomContext("lapack_family", thetad::loaded_lapack_backend().family);
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

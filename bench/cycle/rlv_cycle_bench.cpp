@@ -10,6 +10,7 @@
 // ascent forward and back (ascent.hpp), so warm starts are one control period old.
 // Names: rlv/<law>/<state>; counters: allocs_per_cycle (θ-D must be 0), flops_per_cycle
 // and flop_rate for θ-D/LQR/Lyapunov (flop_model.hpp), NK's steps and fallbacks per cycle.
+#include "thetad/lapack_backend.hpp"
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
@@ -191,6 +192,11 @@ void register_all() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // As the tool does (verify/cli/main.cpp): one BLAS thread per call; the loaded library goes
+  // into the JSON context, since per-cycle SDRE times depend on it (bench/report).
+  thetad::limit_lapack_threads(1);
+  benchmark::AddCustomContext("lapack", thetad::describe(thetad::loaded_lapack_backend()));
+  benchmark::AddCustomContext("lapack_family", thetad::loaded_lapack_backend().family);
   register_all();
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

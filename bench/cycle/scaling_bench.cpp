@@ -7,6 +7,7 @@
 // Q = I. Both laws use dynamic-size Eigen storage at every n (one code path for the whole
 // family); bench/report fits the exponent of time ∝ n^p.
 // Names: scaling/<law>/<n>; counters as in rlv_cycle_bench.cpp.
+#include "thetad/lapack_backend.hpp"
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Dense>
@@ -108,6 +109,11 @@ void bm_sdre_schur(benchmark::State& state, int n) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  // As the tool does (verify/cli/main.cpp): one BLAS thread per call; the loaded library goes
+  // into the JSON context, since per-cycle SDRE times depend on it (bench/report).
+  thetad::limit_lapack_threads(1);
+  benchmark::AddCustomContext("lapack", thetad::describe(thetad::loaded_lapack_backend()));
+  benchmark::AddCustomContext("lapack_family", thetad::loaded_lapack_backend().family);
   // --sizes=4,8,16 (our own flag, removed before Google Benchmark parses the rest):
   // the CI smoke test uses small sizes; θ-D's offline synthesis at n = 64 (a 2080-square
   // Lyapunov operator, LU-inverted once) takes seconds.

@@ -4,8 +4,11 @@
 // in input files exit with code 2 and a message on stderr; nothing is written.
 #include "command.hpp"
 
+#include "thetad/lapack_backend.hpp"
+
 #include <algorithm>
 #include <exception>
+#include <functional>
 #include <iostream>
 
 namespace thetad::cli {
@@ -19,7 +22,12 @@ int main(int argc, char** argv) {
   using namespace thetad::cli;
   CLI::App app{"thetad -- theta-D suboptimal nonlinear control: design, simulation, campaigns"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string("thetad ") + THETAD_VERSION);
+  // Every matrix this tool factors is small (n <= 18): a threaded BLAS only competes with the
+  // campaign's workers (thetad/lapack_backend.hpp). Pinned before anything calls LAPACK.
+  thetad::limit_lapack_threads(1);
+  app.set_version_flag("--version", std::function<std::string()>([] {
+    return std::string("thetad ") + THETAD_VERSION + "\nBLAS/LAPACK: " + thetad::describe(thetad::loaded_lapack_backend());
+  }));
 
   auto& commands = registry();
   std::sort(commands.begin(), commands.end(), [](const Command& a, const Command& b) { return a.name < b.name; });

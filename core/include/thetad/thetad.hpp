@@ -2,6 +2,7 @@
 #pragma once
 
 #include "thetad/care.hpp"
+#include "thetad/lapack_backend.hpp"
 #include "thetad/lyapunov.hpp"
 #include "thetad/lyapunov_operator.hpp"
 #include "thetad/sdc_model.hpp"

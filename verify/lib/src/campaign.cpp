@@ -18,6 +18,7 @@
 #include <fmt/format.h>
 #include <toml++/toml.h>
 
+#include "thetad/lapack_backend.hpp"
 #include "thetad/verify/atomic_file.hpp"
 #include "thetad/verify/progress.hpp"
 
@@ -341,6 +342,7 @@ SummaryConfig summary_config(const CampaignPlan& plan) {
   sc.catalog_dir = plan.config.catalog_dir.lexically_normal().string();
   sc.catalog_fingerprint = plan.catalog_fingerprint;
   sc.tool_version = THETAD_VERSION;
+  sc.lapack = loaded_lapack_backend();
   sc.seed_derivation = std::string(seed_derivation_text());
   sc.paper_cases = paper_case_ids(plan.scenarios);
   return sc;
@@ -361,6 +363,7 @@ json plan_to_json(const CampaignPlan& plan) {
   j["catalog_dir"] = plan.config.catalog_dir.lexically_normal().string();
   j["catalog_fingerprint"] = plan.catalog_fingerprint;
   j["tool_version"] = THETAD_VERSION;
+  j["lapack"] = lapack_json(loaded_lapack_backend(), true);
   j["controllers"] = json::array();
   for (const auto k : plan.controllers) j["controllers"].push_back(std::string(to_string(k)));
   j["scenarios"] = json::array();
@@ -383,6 +386,9 @@ CampaignOutcome run_campaign(const CampaignPlan& plan, const fs::path& out_dir, 
   const auto nr = static_cast<std::size_t>(plan.config.runs);
   const std::size_t total = plan.total_runs();
   const int jobs = plan.config.jobs > 0 ? plan.config.jobs : omp_get_num_procs();
+  // The workers are the parallelism: a threaded BLAS inside them only competes for the cores
+  // (thetad/lapack_backend.hpp). Process-wide, before the first worker starts.
+  limit_lapack_threads(1);
 #if defined(__GLIBC__)
   // Keep freed heap pages between runs instead of trimming them (see campaign.hpp).
   mallopt(M_TRIM_THRESHOLD, 256 << 20);

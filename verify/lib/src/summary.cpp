@@ -86,6 +86,16 @@ double median(std::vector<double> values) {
   return n % 2 == 1 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
 }
 
+json lapack_json(const LapackBackend& b, bool with_runtime) {
+  json j = {{"family", b.family}, {"blas", b.blas_object}, {"lapack", b.lapack_object}};
+  if (with_runtime) {
+    j["description"] = b.description;
+    j["config"] = b.config;
+    j["threads"] = b.threads;
+  }
+  return j;
+}
+
 json build_summary(const SummaryConfig& config, const std::vector<RunRecord>& records) {
   const std::size_t ns = config.scenarios.size(), nc = config.controllers.size();
   const auto nr = static_cast<std::size_t>(config.runs);
@@ -115,6 +125,7 @@ json build_summary(const SummaryConfig& config, const std::vector<RunRecord>& re
                    {"catalog", {{"dir", config.catalog_dir}, {"fingerprint", config.catalog_fingerprint},
                                 {"scenario_count", ns}}},
                    {"tool_version", config.tool_version},
+                   {"lapack", lapack_json(config.lapack, false)},
                    {"seed_derivation", config.seed_derivation}};
   for (const auto& s : config.scenarios) out["config"]["scenarios"].push_back(s.id);
   out["config"]["paper_cases"] = json::object();
@@ -265,6 +276,7 @@ json build_timing(const SummaryConfig& config, const std::vector<RunRecord>& rec
   out["schema"] = "thetad.campaign.timing/1";
   out["note"] = "wall-clock measurements; not reproducible, hence not in summary.json";
   out["jobs"] = jobs;
+  out["lapack"] = lapack_json(config.lapack, true);
   out["wall_seconds"] = wall_seconds;
   json jc = json::object();
   for (std::size_t c = 0; c < nc; ++c) {

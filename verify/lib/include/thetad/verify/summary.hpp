@@ -15,6 +15,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "thetad/lapack_backend.hpp"
+
 namespace thetad::verify {
 
 /// How a metric ranks runs and controllers.
@@ -70,6 +72,10 @@ struct SummaryConfig {
   std::string catalog_dir;
   std::string catalog_fingerprint;  ///< e.g. "fnv1a64:0123456789abcdef"
   std::string tool_version;         ///< THETAD_VERSION
+  /// The BLAS/LAPACK the campaign ran on (thetad/lapack_backend.hpp). Rounding differs
+  /// between implementations, so summary.json is byte-identical only for the same binary on
+  /// the same backend; recorded so two summaries say whether they are comparable bytewise.
+  LapackBackend lapack;
   std::string seed_derivation;      ///< text description of derive_seed
   /// The paper's cases present: role ("nominal", "elevon_lock", "power_pack_out") -> scenario ID.
   std::vector<std::pair<std::string, std::string>> paper_cases;
@@ -83,6 +89,11 @@ struct SummaryConfig {
 /// metrics of the records plus the campaign's wall time and simulated time.
 [[nodiscard]] nlohmann::json build_timing(const SummaryConfig& config, const std::vector<RunRecord>& records,
                                           double wall_seconds, int jobs);
+
+/// The backend as summary.json / timing.json record it: family, description and the two
+/// shared objects; `with_runtime` adds what may vary between runs on the same backend
+/// (thread count, configuration string), which only timing.json carries.
+[[nodiscard]] nlohmann::json lapack_json(const LapackBackend& backend, bool with_runtime);
 
 /// The median (mean of the two middle values for an even count); NaN if empty.
 [[nodiscard]] double median(std::vector<double> values);
