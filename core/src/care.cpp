@@ -1,5 +1,6 @@
 // core/src/care.cpp -- non-template parts of thetad/care.hpp: status names, option and
-// input validation (DESIGN §11), G = B R^-1 B^T.
+// input validation (DESIGN §11), G = B R^-1 B^T. (The CareSolver-only LAPACK wrappers
+// declared in care.hpp are defined in core/src/lapack.cpp with the others.)
 // GCC 12 reports false -Wmaybe-uninitialized inside Eigen 3.4 (triangular/selfadjoint
 // matrix-vector kernels of its eigen solvers) at -O2 with sanitizers; not our code.
 #if defined(__GNUC__) && !defined(__clang__)
@@ -126,6 +127,9 @@ void check_n_by_n(const std::string& fn, const char* name, Eigen::Index n,
 void CareOptions::validate() const {
   check_tolerance("CareOptions::imag_axis_tol", imag_axis_tol);
   check_tolerance("CareOptions::rcond_min", rcond_min);
+  if (refinement_steps < 0 || refinement_steps > 8)
+    throw std::invalid_argument("CareOptions::refinement_steps must be in [0, 8], got " +
+                                std::to_string(refinement_steps));
 }
 
 namespace detail {

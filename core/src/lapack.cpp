@@ -3,6 +3,8 @@
 
 #include <algorithm>
 
+#include "thetad/care.hpp"  // detail::dgebal_scale, detail::dgees_unordered
+
 #include "lapack_fortran.hpp"
 
 namespace thetad::detail {
@@ -33,6 +35,25 @@ int dgees_stable_first(int n, double* a, int lda, int* sdim, double* wr, double*
   int info = 0;
   dgees_(&jobvs, &sort, &select_stable, &n, a, &lda, sdim, wr, wi, vs, &ldvs, work, &lwork,
          bwork, &info, 1, 1);
+  return info;
+}
+
+int dgebal_scale(int n, double* a, int lda, double* scale) noexcept {
+  const char job = 'S';
+  int ilo = 0, ihi = 0, info = 0;
+  dgebal_(&job, &n, a, &lda, &ilo, &ihi, scale, &info, 1);
+  return info;
+}
+
+int dgees_unordered(int n, double* a, int lda, double* wr, double* wi, double* vs, int ldvs,
+                    double* work, int lwork) noexcept {
+  const char jobvs = 'V';
+  const char sort = 'N';
+  int sdim = 0;
+  int info = 0;
+  int bwork = 0;  // not referenced with SORT = 'N'
+  dgees_(&jobvs, &sort, &select_stable, &n, a, &lda, &sdim, wr, wi, vs, &ldvs, work, &lwork,
+         &bwork, &info, 1, 1);
   return info;
 }
 

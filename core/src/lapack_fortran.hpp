@@ -16,6 +16,10 @@ void dgees_(const char* jobvs, const char* sort, thetad_lapack_select2 select, c
             const int* ldvs, double* work, const int* lwork, int* bwork, int* info,
             std::size_t jobvs_len, std::size_t sort_len);
 
+// Balancing (permutation and/or diagonal scaling) of a general matrix.
+void dgebal_(const char* job, const int* n, double* a, const int* lda, int* ilo, int* ihi,
+             double* scale, int* info, std::size_t job_len);
+
 // Eigenvalues (and optionally eigenvectors) of a general matrix.
 void dgeev_(const char* jobvl, const char* jobvr, const int* n, double* a, const int* lda,
             double* wr, double* wi, double* vl, const int* ldvl, double* vr, const int* ldvr,

@@ -11,11 +11,22 @@
 // X = U21 U11^-1 from an LU solve of U11^T X^T = U21^T (dgetrf/dgecon/dgetrs, as SB02MD),
 // symmetrized. Before that, the sign of every Hamiltonian eigenvalue's real part is
 // certified with its condition number (dtrevc + dtrsna; see CareOptions::imag_axis_tol).
-// Optional norm scaling of the Hamiltonian as SLICOT SB02MD with SCAL='G'.
-// After the solve: relative residual and the eigenvalues of A - G X (dgeev).
+// Preconditioning of H (both on by default, see CareOptions::balance / scale):
+//   1. symplectic diagonal balancing: LAPACK dgebal (JOB='S') on |H| with its diagonal
+//      removed gives D = diag(d1, d2); its symplectic part diag(E, E^-1),
+//      E = sqrt(d1 / d2) rounded to powers of 2 (Benner 1997, "Symplectic balancing of
+//      Hamiltonian matrices"; the approach of SciPy's solve_continuous_are), transforms
+//      the CARE exactly into A_b = E^-1 A E, G_b = E^-1 G E^-1, Q_b = E Q E with
+//      X = E^-1 X_b E^-1 (no rounding: powers of 2);
+//   2. SLICOT SB02MD SCAL='G' norm scaling of the off-diagonal blocks (Q_b/s, s G_b).
+// After the solve: Newton-Kleinman refinement (Kleinman 1968) as residual correction,
+// CareOptions::refinement_steps; relative residual and the eigenvalues of A - G X.
 //
 // Cost: about 25 (2n)^3 flops for the ordered Schur form, ~ (2n)^3 for the eigenvalue
-// condition numbers, O(n^3) for the rest. Timings: bench/ (SDRE cycle benchmarks).
+// condition numbers, O(n^2) for balancing and scaling, ~ 25 n^3 for the closed-loop
+// Schur form (dgees, it gives the eigenvalues of A - G X) and ~ 45 n^3 per refinement
+// step (transformations, dtrsyl, residual, closed-loop Schur form again). Timings:
+// bench/ (SDRE cycle benchmarks).
 //
 // Errors are kept apart from outcomes (DESIGN §11):
 //   * bad input to the free functions solve_care / solve_care_g -> std::invalid_argument
@@ -59,13 +70,37 @@ enum class CareStatus {
 /// Human-readable name of a status ("Ok", "NoStabilizingSolution", ...).
 [[nodiscard]] const char* to_string(CareStatus status) noexcept;
 
-/// Settings of the CARE solver. Defaults are chosen for double precision; each is a
-/// multiple k*eps of the unit roundoff eps = 2.2e-16 with the reason for k given.
+/// Settings of the CARE solver. Defaults are chosen for double precision; each tolerance
+/// is a multiple k*eps of the unit roundoff eps = 2.2e-16 with the reason for k given.
+/// The three preconditioning / refinement switches were measured on badly scaled problems
+/// (verify/tests/care/care_spec.cpp, "badly scaled" cases; relative errors against a
+/// long-double Newton-refined SB02MD solution): a 6-state CARE with diagonal Q spanning
+/// 1..1e5 (30 random draws), CAREX 2.1, 2.3, 2.6, 2.7. Worst relative error, 6-state set:
+/// none 3.0e-7, scale 4.9e-11, balance 3.6e-10, one refinement step 8.8e-11, all three
+/// 4.5e-11; CAREX 2.6 (EPS=1e6) needs scale (none: 3.7e-4, balance alone 3.7e-4),
+/// CAREX 2.7 (EPS=1e-6) needs balance (none and scale: 1.3e-3, balance 3.3e-12, balance +
+/// one step 6.7e-17). Only all three together reached the accuracy the conditioning
+/// allows on every case, so all three are on by default.
 struct CareOptions {
   /// Scale the Hamiltonian as SLICOT SB02MD SCAL='G': with q = ||Q||_1, g = ||G||_1 and
-  /// q > g > 0, solve with Q/s and G*s (s = q/g; this balances the off-diagonal blocks
-  /// of H) and return X = s*X'. No effect when q <= g or g = 0.
-  bool scale = false;
+  /// q > g > 0 (of the balanced data when `balance`), solve with Q/s and G*s (s = q/g;
+  /// this balances the off-diagonal blocks of H) and return X = s*X'. No effect when
+  /// q <= g or g = 0. Default on (measured, see above: a scalar similarity that dgebal
+  /// cannot find when the diagonal blocks A dominate, as in CAREX 2.6).
+  bool scale = true;
+  /// Balance the Hamiltonian by a symplectic diagonal similarity diag(E, E^-1) built from
+  /// LAPACK dgebal (see the file comment). Exact (powers of 2), O(n^2) per solve. Default
+  /// on (measured, see above: stiff A as in CAREX 2.7).
+  bool balance = true;
+  /// Newton-Kleinman steps after the Schur solve, as residual correction: solve
+  /// Acl^T D + D Acl = -Res(X), Acl = A - G X (Schur form of Acl by dgees, then dtrsyl),
+  /// X <- X + D. A step is kept only if it lowers the relative residual and A - G X stays
+  /// Hurwitz; the loop stops at the first step that does not. 0 = none; must be in
+  /// [0, 8]. Default 1 (a second step changed the worst measured error by < 2x, and
+  /// costs another ~ 45 n^3 flops). The offline theta-D design refines T0 further itself
+  /// (ThetaDDesign::t0_refinement_steps). An online caller that must bound time per call
+  /// (the SDRE reference) may set 0: the solve then costs ~ 10% less (measured, n = 9).
+  int refinement_steps = 1;
   /// A Hamiltonian eigenvalue lambda_i counts as "on the imaginary axis" (->
   /// NoStabilizingSolution) when the sign of its real part is not certified by first-order
   /// perturbation theory: |Re lambda_i| <= imag_axis_tol * ||H||_F / s_i, s_i = the
@@ -81,7 +116,8 @@ struct CareOptions {
   /// so below this X would have fewer than two correct digits.
   double rcond_min = 1e2 * std::numeric_limits<double>::epsilon();
 
-  /// Throws std::invalid_argument unless both tolerances are finite and in [0, 1).
+  /// Throws std::invalid_argument unless both tolerances are finite and in [0, 1) and
+  /// refinement_steps is in [0, 8].
   void validate() const;
 };
 
@@ -93,11 +129,16 @@ struct CareResult {
   /// ||A^T X + X A - X G X + Q||_F / (||A^T X||_F + ||X A||_F + ||X G X||_F + ||Q||_F),
   /// computed with the unscaled data; NaN unless ok().
   double relative_residual = std::numeric_limits<double>::quiet_NaN();
-  /// 1-norm reciprocal condition estimate of U11 (LAPACK dgetrf + dgecon, as SB02MD);
-  /// NaN if the solve stopped before U11 was formed.
+  /// Relative residual of the Schur-method X, before refinement (equal to
+  /// relative_residual when no refinement step was kept); NaN unless ok().
+  double schur_relative_residual = std::numeric_limits<double>::quiet_NaN();
+  /// Newton-Kleinman refinement steps kept (0..CareOptions::refinement_steps).
+  int refinement_steps = 0;
+  /// 1-norm reciprocal condition estimate of U11 of the balanced, scaled Hamiltonian
+  /// (LAPACK dgetrf + dgecon, as SB02MD); NaN if the solve stopped before U11 was formed.
   double rcond_u11 = std::numeric_limits<double>::quiet_NaN();
-  /// min_i |Re lambda_i(H)| / ||H||_F over all 2n Hamiltonian eigenvalues (information);
-  /// NaN if the Schur form was not computed.
+  /// min_i |Re lambda_i(H)| / ||H||_F over all 2n Hamiltonian eigenvalues (information;
+  /// H as solved, i.e. balanced and scaled); NaN if the Schur form was not computed.
   double hamiltonian_axis_distance = std::numeric_limits<double>::quiet_NaN();
   /// min_i |Re lambda_i(H)| * s_i / ||H||_F, s_i the reciprocal condition number of
   /// lambda_i: the certified distance from the imaginary axis, compared with
@@ -113,6 +154,19 @@ struct CareResult {
 
 namespace detail {
 constexpr int twice(int n) { return n == Eigen::Dynamic ? Eigen::Dynamic : 2 * n; }
+
+// LAPACK wrappers used only by CareSolver (defined in core/src/lapack.cpp beside those of
+// thetad/detail/lapack.hpp; noexcept, caller-provided storage, no allocation).
+
+/// Diagonal scaling of a general n-by-n matrix (LAPACK dgebal_, JOB='S': no permutation):
+/// on exit `a` is D^-1 a D and scale[i] = D(i,i), a power of 2. Returns INFO (0 ok).
+[[nodiscard]] int dgebal_scale(int n, double* a, int lda, double* scale) noexcept;
+
+/// Unordered real Schur form A = VS T VS^T (LAPACK dgees_, JOBVS='V', SORT='N'): `a` is
+/// overwritten by T, (wr, wi) receive the eigenvalues. work: lwork doubles (at least 3n;
+/// dgees_stable_first_lwork(n) suffices). Returns INFO (0 ok, 1..n QR failed).
+[[nodiscard]] int dgees_unordered(int n, double* a, int lda, double* wr, double* wi, double* vs,
+                                  int ldvs, double* work, int lwork) noexcept;
 }  // namespace detail
 
 /// Reusable Schur-method CARE solver (see the file comment for equation and algorithm).
@@ -150,6 +204,13 @@ class CareSolver {
   using Vector2 = Eigen::Matrix<double, N2, 1>;
 
   const Result& fail(CareStatus status) noexcept;
+  // Relative residual of Xc with the original data (definition at CareResult); the
+  // residual matrix goes to Rc, G Xc stays in T2_ (used for the closed loop).
+  double residual(const Matrix& A, const Matrix& G, const Matrix& Q, const Matrix& Xc,
+                  Matrix& Rc) noexcept;
+  // Real Schur form S_ = Z_^T (A - G Xc) Z_ with G Xc in T2_; eigenvalues to wr_/wi_.
+  // Returns false if dgees failed.
+  bool closed_loop_schur(const Matrix& A) noexcept;
 
   Eigen::Index n_;
   CareOptions opts_;
@@ -158,11 +219,12 @@ class CareSolver {
   Vector2 wr_, wi_;
   Eigen::VectorXd work_;                     // dgees work array (optimal size, from ctor)
   Eigen::Matrix<int, N2, 1> bwork_;          // dgees LOGICAL work array
-  Matrix Gs_, Qs_;                           // (scaled) G and Q
+  Matrix Ab_, Gs_, Qs_;                      // balanced A, balanced and scaled G and Q
+  Eigen::Matrix<double, N, 1> E_;            // symplectic balancing diag(E, E^-1)
+  Matrix S_, Z_, R_, Rn_, Xn_;               // closed-loop Schur form, residuals, candidate
   Matrix U11_, XT_, T1_, T2_, T3_;           // U11, X^T, residual terms
   Eigen::Matrix<int, N, 1> ipiv_, iwork_;   // dgetrf pivots, dgecon integer work
   Eigen::VectorXd lu_work_;                  // dgecon work array (4n)
-  Eigen::VectorXd eig_work_;                 // dgeev work array (closed-loop eigenvalues)
   Matrix2 VL_, VR_;                          // eigenvectors of the Schur form (dtrevc)
   Vector2 s_;                                // eigenvalue reciprocal condition numbers
   Eigen::VectorXd trevc_work_;               // dtrevc work array (3 * 2n)
@@ -227,8 +289,8 @@ CareSolver<N>::CareSolver(Eigen::Index n, CareOptions opts)
   wr_.setZero(n2);
   wi_.setZero(n2);
   bwork_.setZero(n2);
-  work_.setZero(detail::dgees_stable_first_lwork(static_cast<int>(n2)));
-  eig_work_.setZero(detail::dgeev_eigenvalues_lwork(static_cast<int>(n)));
+  work_.setZero(std::max(detail::dgees_stable_first_lwork(static_cast<int>(n2)),
+                         detail::dgees_stable_first_lwork(static_cast<int>(n))));
   ipiv_.setZero(n);
   iwork_.setZero(n);
   lu_work_.setZero(4 * n);
@@ -236,8 +298,15 @@ CareSolver<N>::CareSolver(Eigen::Index n, CareOptions opts)
   VR_.setZero(n2, n2);
   s_.setZero(n2);
   trevc_work_.setZero(3 * n2);
+  Ab_.setZero(n, n);
   Gs_.setZero(n, n);
   Qs_.setZero(n, n);
+  E_.setOnes(n);
+  S_.setZero(n, n);
+  Z_.setZero(n, n);
+  R_.setZero(n, n);
+  Rn_.setZero(n, n);
+  Xn_.setZero(n, n);
   U11_.setZero(n, n);
   XT_.setZero(n, n);
   T1_.setZero(n, n);
@@ -258,6 +327,8 @@ const CareResult<N>& CareSolver<N>::fail(CareStatus status) noexcept {
   result_.status = status;
   result_.X.setConstant(nan);
   result_.relative_residual = nan;
+  result_.schur_relative_residual = nan;
+  result_.refinement_steps = 0;
   result_.closed_loop_eigenvalues.setConstant(std::complex<double>(nan, nan));
   return result_;
 }
@@ -268,6 +339,7 @@ const CareResult<N>& CareSolver<N>::solve_g(const Matrix& A, const Matrix& G,
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   const Eigen::Index n = n_;
   result_.rcond_u11 = nan;
+  result_.refinement_steps = 0;
   result_.hamiltonian_axis_distance = nan;
   result_.hamiltonian_axis_margin = nan;
   result_.stable_count = 0;
@@ -277,21 +349,46 @@ const CareResult<N>& CareSolver<N>::solve_g(const Matrix& A, const Matrix& G,
   if (!A.allFinite() || !G.allFinite() || !Q.allFinite())
     return fail(CareStatus::NonFiniteInput);
 
-  // Optional SB02MD-style scaling (SCAL='G'): Q' = Q/s, G' = s G, X = s X'.
+  // 1. Symplectic balancing (file comment): dgebal on |H| without its diagonal (U_ is
+  // scratch until dgees, s_ until dtrsna), E = 2^round((log2 d1 - log2 d2) / 2).
+  E_.setOnes();
+  if (opts_.balance) {
+    U_.topLeftCorner(n, n) = A.cwiseAbs();
+    U_.topRightCorner(n, n) = G.cwiseAbs();
+    U_.bottomLeftCorner(n, n) = Q.cwiseAbs();
+    U_.bottomRightCorner(n, n) = A.transpose().cwiseAbs();
+    U_.diagonal().setZero();
+    const int n2b = static_cast<int>(2 * n);
+    if (detail::dgebal_scale(n2b, U_.data(), n2b, s_.data()) == 0) {
+      for (Eigen::Index i = 0; i < n; ++i) {
+        const int k1 = std::ilogb(s_(i)), k2 = std::ilogb(s_(n + i));
+        E_(i) = std::ldexp(1.0, static_cast<int>(std::lround(0.5 * (k1 - k2))));
+      }
+    }
+  }
+  // A_b = E^-1 A E, G_b = E^-1 G E^-1, Q_b = E Q E (exact: powers of 2).
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < n; ++i) {
+      Ab_(i, j) = A(i, j) * E_(j) / E_(i);
+      Gs_(i, j) = G(i, j) / (E_(i) * E_(j));
+      Qs_(i, j) = Q(i, j) * (E_(i) * E_(j));
+    }
+
+  // 2. Optional SB02MD-style scaling (SCAL='G'): Q' = Q_b/s, G' = s G_b, X_b = s X'.
   double s = 1.0;
   if (opts_.scale) {
-    const double qn = Q.cwiseAbs().colwise().sum().maxCoeff();  // ||Q||_1
-    const double gn = G.cwiseAbs().colwise().sum().maxCoeff();  // ||G||_1
+    const double qn = Qs_.cwiseAbs().colwise().sum().maxCoeff();  // ||Q_b||_1
+    const double gn = Gs_.cwiseAbs().colwise().sum().maxCoeff();  // ||G_b||_1
     if (qn > gn && gn > 0.0) s = qn / gn;
   }
-  Gs_ = G * s;
-  Qs_ = Q / s;
+  Gs_ *= s;
+  Qs_ /= s;
 
-  // Hamiltonian H = [A -G; -Q -A^T].
-  H_.topLeftCorner(n, n) = A;
+  // Hamiltonian H = [A_b -G'; -Q' -A_b^T].
+  H_.topLeftCorner(n, n) = Ab_;
   H_.topRightCorner(n, n) = -Gs_;
   H_.bottomLeftCorner(n, n) = -Qs_;
-  H_.bottomRightCorner(n, n) = -A.transpose();
+  H_.bottomRightCorner(n, n) = -Ab_.transpose();
   const double hnorm = H_.norm();
 
   // Ordered real Schur form, stable eigenvalues first.
@@ -326,29 +423,72 @@ const CareResult<N>& CareSolver<N>::solve_g(const Matrix& A, const Matrix& G,
   XT_ = U_.bottomLeftCorner(n, n).transpose();  // U21^T
   if (detail::lu_solve('T', ni, ni, U11_.data(), ni, ipiv_.data(), XT_.data(), ni) != 0)
     return fail(CareStatus::SingularU11);
+  // Symmetrize, undo the scaling and the balancing: X = E^-1 (s X') E^-1.
   Matrix& X = result_.X;
-  X = (XT_ + XT_.transpose()) * (0.5 * s);  // symmetrize and undo the scaling
+  for (Eigen::Index j = 0; j < n; ++j)
+    for (Eigen::Index i = 0; i < n; ++i)
+      X(i, j) = (0.5 * s) * (XT_(i, j) + XT_(j, i)) / (E_(i) * E_(j));
   if (!X.allFinite()) return fail(CareStatus::SingularU11);
 
-  // Relative residual with the original data.
-  T1_.noalias() = A.transpose() * X;
-  T2_.noalias() = G * X;
-  T3_.noalias() = X * T2_;  // X G X
-  const double denom = 2.0 * T1_.norm() + T3_.norm() + Q.norm();  // ||X A|| = ||A^T X||
-  U11_ = T1_ + T1_.transpose() - T3_ + Q;
-  result_.relative_residual = denom > 0.0 ? U11_.norm() / denom : 0.0;
-
-  // Closed loop A - G X (dgeev destroys its input: U11_ is scratch here).
-  U11_ = A - T2_;
-  if (detail::dgeev_eigenvalues(ni, U11_.data(), ni, wr_.data(), wi_.data(), eig_work_.data(),
-                                static_cast<int>(eig_work_.size())) != 0)
-    return fail(CareStatus::SchurFailed);
+  // Relative residual with the original data; closed loop A - G X (dgees: its Schur form
+  // serves the refinement too).
+  double res = residual(A, G, Q, X, R_);
+  result_.schur_relative_residual = res;
+  if (!closed_loop_schur(A)) return fail(CareStatus::SchurFailed);
   for (Eigen::Index i = 0; i < n; ++i)
     result_.closed_loop_eigenvalues(i) = std::complex<double>(wr_(i), wi_(i));
   if (!(result_.closed_loop_eigenvalues.real().maxCoeff() < 0.0))
     return fail(CareStatus::NoStabilizingSolution);
+
+  // 3. Newton-Kleinman refinement as residual correction (Kleinman 1968): with
+  // Acl = Z S Z^T, Acl^T D + D Acl = -Res(X) becomes S^T Y + Y S = -Z^T Res Z (dtrsyl),
+  // D = Z Y Z^T. Kept only if the residual drops and A - G X stays Hurwitz.
+  for (int it = 0; it < opts_.refinement_steps; ++it) {
+    T1_.noalias() = Z_.transpose() * R_;
+    XT_.noalias() = T1_ * Z_;  // Z^T Res Z
+    double sy = 1.0;
+    if (detail::dtrsyl('T', 'N', 1, ni, ni, S_.data(), ni, S_.data(), ni, XT_.data(), ni, &sy) <
+            0 ||
+        !(sy > 0.0))
+      break;
+    T1_.noalias() = Z_ * XT_;
+    U11_.noalias() = T1_ * Z_.transpose();  // Z Y Z^T = -scale D
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index i = 0; i < n; ++i)
+        Xn_(i, j) = X(i, j) - (0.5 / sy) * (U11_(i, j) + U11_(j, i));
+    if (!Xn_.allFinite()) break;
+    const double res_n = residual(A, G, Q, Xn_, Rn_);
+    if (!(res_n < res)) break;
+    if (!closed_loop_schur(A) || !(wr_.head(n).maxCoeff() < 0.0)) break;
+    X = Xn_;
+    R_ = Rn_;
+    res = res_n;
+    for (Eigen::Index i = 0; i < n; ++i)
+      result_.closed_loop_eigenvalues(i) = std::complex<double>(wr_(i), wi_(i));
+    ++result_.refinement_steps;
+  }
+  result_.relative_residual = res;
   result_.status = CareStatus::Ok;
   return result_;
+}
+
+template <int N>
+double CareSolver<N>::residual(const Matrix& A, const Matrix& G, const Matrix& Q,
+                               const Matrix& Xc, Matrix& Rc) noexcept {
+  T1_.noalias() = A.transpose() * Xc;
+  T2_.noalias() = G * Xc;
+  T3_.noalias() = Xc * T2_;  // X G X
+  const double denom = 2.0 * T1_.norm() + T3_.norm() + Q.norm();  // ||X A|| = ||A^T X||
+  Rc = T1_ + T1_.transpose() - T3_ + Q;
+  return denom > 0.0 ? Rc.norm() / denom : 0.0;
+}
+
+template <int N>
+bool CareSolver<N>::closed_loop_schur(const Matrix& A) noexcept {
+  const int ni = static_cast<int>(n_);
+  S_ = A - T2_;
+  return detail::dgees_unordered(ni, S_.data(), ni, wr_.data(), wi_.data(), Z_.data(), ni,
+                                 work_.data(), static_cast<int>(work_.size())) == 0;
 }
 
 template <typename DA, typename DB, typename DQ, typename DR>

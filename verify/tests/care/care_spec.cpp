@@ -9,10 +9,18 @@
 #include <eigen_matchers.hpp>
 #include <slicot_oracle.hpp>
 #include <thetad/thetad.hpp>
+#include <tolerance.hpp>
+
+#include <Eigen/LU>
 
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <random>
+#include <string>
+#include <vector>
+
+#include "care_condition.hpp"
 
 namespace {
 
@@ -26,6 +34,21 @@ using thetad::oracle::sb02md_care;
 using namespace thetad::test;
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
+
+// The pre-issue-10 solver: plain Laub Schur method, no balancing, no scaling, no
+// refinement. Used where a test checks the raw Schur path against SB02MD SCAL='N', and to
+// show that the badly scaled cases below fail the bound without the new defaults.
+CareOptions PlainSchur() {
+  CareOptions o;
+  o.scale = false;
+  o.balance = false;
+  o.refinement_steps = 0;
+  return o;
+}
+
+double RelErr(const MatrixXd& X, const MatrixXd& Xexact) {
+  return (X - Xexact).norm() / Xexact.norm();
+}
 
 struct RandomSystem {
   MatrixXd A, B, Q, R, G;
@@ -96,30 +119,50 @@ double MaxEigenvalueMismatch(const Eigen::VectorXcd& a, const Eigen::VectorXcd& 
   return worst;
 }
 
-TEST_CASE("CARE agrees with SLICOT SB02MD to 1e-10 on well-conditioned random systems",
+TEST_CASE("CARE agrees with SLICOT SB02MD within 4 n eps kappa on well-conditioned random "
+          "systems (plain Schur path vs SCAL='N', and the default)",
           "[care][oracle]") {
   std::mt19937_64 rng(777);
   int compared = 0;
+  thetad::test::tol::RatioTracker plain_vs("plain Schur vs SB02MD"), default_vs("default vs SB02MD"),
+      eig_vs("closed-loop eigenvalues vs SB02MD");
   for (int n = 1; n <= 30; ++n) {
     for (int rep = 0; rep < 4; ++rep) {
       const RandomSystem s = MakeRandomSystem(rng, n);
-      const auto ours = thetad::solve_care(s.A, s.B, s.Q, s.R);
+      const auto ours = thetad::solve_care(s.A, s.B, s.Q, s.R, PlainSchur());
+      const auto dflt = thetad::solve_care(s.A, s.B, s.Q, s.R);
       const auto slicot = sb02md_care(s.A, s.G, s.Q);
       INFO("n = " << n << ", rep = " << rep << ", SB02MD INFO = " << slicot.info);
       REQUIRE(ours.ok());
+      REQUIRE(dflt.ok());
       REQUIRE(slicot.info == 0);
       // Well-conditioned: U11 far from singular (then X is determined to ~eps/rcond).
       if (ours.rcond_u11 < 1e-4) continue;
       ++compared;
-      CHECK_THAT(ours.X, IsApprox(slicot.X, 1e-10));
-      CHECK(std::abs(ours.rcond_u11 - slicot.rcond) <= 1e-6 + 0.5 * slicot.rcond);
-      // Closed-loop spectrum: ours from eig(A - G X), SB02MD's from the stable block of
-      // the Hamiltonian Schur form -- equal in exact arithmetic.
-      CHECK(MaxEigenvalueMismatch(ours.closed_loop_eigenvalues, slicot.closed_loop_eigenvalues) <=
-            1e-6);
+      // Two backward-stable solves (backward error ~ n eps each, first-order forward
+      // error <= kappa times that) differ by <= 2 n eps kappa; k = 4n leaves 2x for the
+      // estimate of kappa (care_condition.hpp: spectral norms, first order).
+      const double kappa = thetad::test::care_condition(s.A, s.G, s.Q, slicot.X);
+      const double b = thetad::test::tol::bound(4.0 * n, kappa);
+      CHECK(plain_vs.add(RelErr(ours.X, slicot.X), b));
+      CHECK(default_vs.add(RelErr(dflt.X, slicot.X), b));
+      // Both are dgecon estimates for the same U11 (up to roundoff and column signs of the
+      // Schur vectors; LU pivots may differ): the 1-norm estimator is within a factor 3
+      // of the truth in practice (Higham 1988, "FORTRAN codes for estimating the one-norm"),
+      // so the two agree to within 50% relative.
+      CHECK(std::abs(ours.rcond_u11 - slicot.rcond) <= 0.5 * slicot.rcond);
+      // Closed-loop spectrum: ours from the Schur form of A - G X, SB02MD's from the stable
+      // block of the Hamiltonian Schur form -- equal in exact arithmetic. A perturbation
+      // of relative size delta = 4 n eps kappa (above) moves a simple eigenvalue by
+      // O(delta) and a double one (coalescing pairs) by O(sqrt(delta)): bound sqrt(delta).
+      CHECK(eig_vs.add(
+          MaxEigenvalueMismatch(ours.closed_loop_eigenvalues, slicot.closed_loop_eigenvalues),
+          std::sqrt(b)));
     }
   }
   CHECK(compared >= 100);  // the filter must not make the check vacuous (120 cases)
+  std::cout << plain_vs.summary() << "\n" << default_vs.summary() << "\n"
+            << eig_vs.summary() << "\n";
 }
 
 TEST_CASE("CARE with SB02MD-style scaling agrees with SB02MD SCAL='G'", "[care][oracle]") {
@@ -130,14 +173,16 @@ TEST_CASE("CARE with SB02MD-style scaling agrees with SB02MD SCAL='G'", "[care][
     // larger ratio (1e6) makes the CARE itself ill-conditioned (the two codes then differ
     // by up to 1e-7 although rcond(U11) stays moderate), which is not what this checks.
     s.Q *= 1e3;
-    CareOptions opts;
-    opts.scale = true;
+    CareOptions opts = PlainSchur();
+    opts.scale = true;  // the same algorithm as SB02MD SCAL='G'
     const auto ours = thetad::solve_care(s.A, s.B, s.Q, s.R, opts);
     const auto slicot = sb02md_care(s.A, s.G, s.Q, /*scale=*/true);
     REQUIRE(ours.ok());
     REQUIRE(slicot.info == 0);
     CHECK(slicot.scale_factor > 1.0);
-    CHECK_THAT(ours.X, IsApprox(slicot.X, 1e-10));
+    // Two backward-stable solves: <= 2 n eps kappa apart; k = 4n (2x for the estimate).
+    const double kappa = thetad::test::care_condition(s.A, s.G, s.Q, slicot.X);
+    CHECK(RelErr(ours.X, slicot.X) <= thetad::test::tol::bound(4.0 * n, kappa));
   }
 }
 
@@ -152,18 +197,17 @@ CarexExample Carex(int group, int number) {
   return ex;
 }
 
-double RelErr(const MatrixXd& X, const MatrixXd& Xexact) {
-  return (X - Xexact).norm() / Xexact.norm();
-}
-
 TEST_CASE("CAREX 1.1 (Laub 1979 Ex. 1) matches its exact solution", "[care][carex]") {
   const CarexExample ex = Carex(1, 1);
   // Exact X = [2 1; 1 2] (A = [0 1; 0 0], B = [0; 1], Q = diag(1, 2), R = 1).
   const MatrixXd X{{2, 1}, {1, 2}};
   REQUIRE(ex.X.has_value());
   CHECK_THAT(*ex.X, IsApprox(X, 0.0));  // BB01AD's exact X is the analytic one
-  CHECK_THAT(thetad::solve_care_g(ex.A, ex.G, ex.Q).X, IsApprox(X, 1e-14));
-  CHECK_THAT(thetad::solve_care(ex.A, ex.B, ex.Q, ex.R).X, IsApprox(X, 1e-14));
+  // Backward stable: within n eps kappa of X to first order; k = 4n (2x for the estimate
+  // of kappa, 2x for the rounding of G = B R^-1 B^T in the second form).
+  const double b = thetad::test::tol::bound(4.0 * 2, thetad::test::care_condition(ex.A, ex.G, ex.Q, X));
+  CHECK_THAT(thetad::solve_care_g(ex.A, ex.G, ex.Q).X, IsApprox(X, b));
+  CHECK_THAT(thetad::solve_care(ex.A, ex.B, ex.Q, ex.R).X, IsApprox(X, b));
 }
 
 TEST_CASE("CAREX 1.2 (Laub 1979 Ex. 2, uncontrollable-unobservable data) matches its exact "
@@ -174,9 +218,10 @@ TEST_CASE("CAREX 1.2 (Laub 1979 Ex. 2, uncontrollable-unobservable data) matches
   const MatrixXd X = (1.0 + std::sqrt(2.0)) * MatrixXd{{9, 6}, {6, 4}};
   REQUIRE(ex.X.has_value());
   CHECK_THAT(*ex.X, IsApprox(X, 4 * kEps));
-  // rcond(U11) = 0.025: X is determined to ~ eps / rcond = 1e-14.
-  CHECK_THAT(thetad::solve_care_g(ex.A, ex.G, ex.Q).X, IsApprox(X, 1e-13));
-  CHECK_THAT(thetad::solve_care(ex.A, ex.B, ex.Q, ex.R).X, IsApprox(X, 1e-13));
+  // Within 4 n eps kappa (as CAREX 1.1; kappa = 6.7e2 here, so ~1e-12).
+  const double b = thetad::test::tol::bound(4.0 * 2, thetad::test::care_condition(ex.A, ex.G, ex.Q, X));
+  CHECK_THAT(thetad::solve_care_g(ex.A, ex.G, ex.Q).X, IsApprox(X, b));
+  CHECK_THAT(thetad::solve_care(ex.A, ex.B, ex.Q, ex.R).X, IsApprox(X, b));
 }
 
 TEST_CASE("CAREX 2.1 (nearly unstabilizable, EPS=1e-6): accurate to eps/rcond unscaled, to "
@@ -195,17 +240,21 @@ TEST_CASE("CAREX 2.1 (nearly unstabilizable, EPS=1e-6): accurate to eps/rcond un
   CHECK_THAT(*ex.X, IsApprox(X, 1e-15));
   // Unscaled, ||X|| ~ 2/e^2 = 2e12 makes U11 nearly singular (rcond ~ e^2/2): the solve
   // X U11 = U21 loses log10(1/rcond) digits, so the attainable accuracy is ~ eps/rcond.
-  const auto plain = thetad::solve_care_g(ex.A, ex.G, ex.Q);
+  const auto plain = thetad::solve_care_g(ex.A, ex.G, ex.Q, PlainSchur());
   REQUIRE(plain.ok());
   CHECK(plain.rcond_u11 < 1e-11);
   CHECK_THAT(plain.X, IsApprox(X, 10 * kEps / plain.rcond_u11));
   // SB02MD-style scaling (Q/s, G s) balances H; U11 becomes well-conditioned.
-  CareOptions scaled;
+  CareOptions scaled = PlainSchur();
   scaled.scale = true;
   const auto s = thetad::solve_care(ex.A, ex.B, ex.Q, ex.R, scaled);
   REQUIRE(s.ok());
   CHECK(s.rcond_u11 > 0.1);
-  CHECK_THAT(s.X, IsApprox(X, 1e-14));
+  // kappa = 3.2 (the CARE is well conditioned; only H is badly scaled): 4 n eps kappa.
+  const double b = thetad::test::tol::bound(4.0 * 2, thetad::test::care_condition(ex.A, ex.G, ex.Q, X));
+  CHECK_THAT(s.X, IsApprox(X, b));
+  // The default (balancing + scaling + refinement) reaches it too.
+  CHECK_THAT(thetad::solve_care(ex.A, ex.B, ex.Q, ex.R).X, IsApprox(X, b));
 }
 
 TEST_CASE("CAREX 2.3 (Kenney/Laub/Wette, ill-conditioned as EPS grows) is accurate to "
@@ -289,20 +338,25 @@ TEST_CASE("CAREX 2.6 (Petkov, badly scaled Hamiltonian, EPS=1e6): scaling restor
   const CarexExample ex = Carex(2, 6);
   REQUIRE(ex.X.has_value());
   const MatrixXd& X = *ex.X;  // exact, X = V diag(x1, x2, x3) V from BB01AD
-  CareOptions scaled;
+  CareOptions scaled = PlainSchur();
   scaled.scale = true;
   const auto s = thetad::solve_care(ex.A, ex.B, ex.Q, ex.R, scaled);
   REQUIRE(s.ok());
-  CHECK_THAT(s.X, IsApprox(X, 1e-13));
+  // kappa ~ 10: within 4 n eps kappa (backward stable once H is scaled).
+  const double b = thetad::test::tol::bound(4.0 * 3, thetad::test::care_condition(ex.A, ex.G, ex.Q, X));
+  CHECK_THAT(s.X, IsApprox(X, b));
+  CHECK_THAT(thetad::solve_care(ex.A, ex.B, ex.Q, ex.R).X, IsApprox(X, b));
   // Unscaled: ||Q|| ~ EPS, ||G|| ~ 1/EPS; H is badly scaled, and the result is only as
   // good as SB02MD's without scaling (same method): compare with it, and require that the
   // residual honestly shows the error (relative residual within 10x of the actual
   // relative error).
-  const auto plain = thetad::solve_care(ex.A, ex.B, ex.Q, ex.R);
+  const auto plain = thetad::solve_care(ex.A, ex.B, ex.Q, ex.R, PlainSchur());
   const auto slicot = sb02md_care(ex.A, ex.G, ex.Q, /*scale=*/false);
   REQUIRE(plain.ok());
   REQUIRE(slicot.info == 0);
-  CHECK_THAT(plain.X, IsApprox(slicot.X, 1e-10));
+  // Same method on the same badly scaled H: no worse than SB02MD's own error (10x for
+  // the different LAPACK call sequence; both are ~1e-4 here, 1e11 eps kappa).
+  CHECK(RelErr(plain.X, X) <= 10.0 * RelErr(slicot.X, X));
   const double err = RelErr(plain.X, X);
   CHECK(err < 1e-2);
   CHECK(plain.relative_residual > 0.1 * err);
@@ -328,7 +382,8 @@ TEST_CASE("CAREX 3.2 (Laub 1979 Ex. 5, circulant, n=64) matches its exact soluti
   CHECK_THAT(*ex.X, IsApprox(Xa, 1e-13));
   const auto r = thetad::solve_care_g(ex.A, ex.G, ex.Q);
   REQUIRE(r.ok());
-  CHECK_THAT(r.X, IsApprox(Xa, 1e-12));
+  // Backward stable: 4 n eps kappa (kappa ~ 3 here, so ~ 2e-13).
+  CHECK_THAT(r.X, IsApprox(Xa, thetad::test::tol::bound(4.0 * n, thetad::test::care_condition(ex.A, ex.G, ex.Q, Xa))));
 }
 
 double RelativeResidual(const MatrixXd& A, const MatrixXd& G, const MatrixXd& Q,
@@ -365,12 +420,140 @@ TEST_CASE("CAREX examples without exact solution agree with SB02MD, with a resid
     const auto slicot = sb02md_care(ex.A, ex.G, ex.Q);
     REQUIRE(ours.ok());
     REQUIRE(slicot.info == 0);
-    CHECK_THAT(ours.X, IsApprox(slicot.X, c.tol));
+    // Ours is within n eps kappa of the exact X (first order, backward stable), SB02MD
+    // (unscaled) within its own error; the larger of 4 n eps kappa and the case's stated
+    // SB02MD accuracy (c.tol, from its residual / rcond) bounds the distance.
+    const double kappa = thetad::test::care_condition(ex.A, ex.G, ex.Q, ours.X);
+    INFO("kappa = " << kappa);
+    CHECK_THAT(ours.X, IsApprox(slicot.X, std::max(c.tol, thetad::test::tol::bound(4.0 * double(ex.n), kappa))));
     const double theirs = RelativeResidual(ex.A, ex.G, ex.Q, slicot.X);
     INFO("relative residual: ours " << ours.relative_residual << ", SB02MD " << theirs);
     CHECK(ours.relative_residual <= 10.0 * std::max(theirs, double(ex.n) * kEps));
     CHECK_THAT(ours.X, SolvesCare(ex.A, ex.G, ex.Q, 10.0 * std::max(theirs, ex.n * kEps)));
   }
+}
+
+
+// ---------------------------------------------------------------------------------
+// Badly scaled problems (issue 10, item 5): the default solve is as accurate as the
+// conditioning of the CARE allows; the plain Schur method (the old default) is not.
+
+// Reference: SB02MD (SCAL='G', an independent implementation) refined by Newton's method
+// in long double (x87 80-bit, eps_ld = 1.1e-19) with the Lyapunov step solved exactly on
+// the Kronecker form (n^2 unknowns, full-pivot LU): after 4 steps its error is
+// ~ eps_ld kappa, 1e3x below the double-precision bounds tested against it.
+MatrixXd NewtonRefinedLongDouble(const MatrixXd& A0, const MatrixXd& G0, const MatrixXd& Q0,
+                                 const MatrixXd& X0, int steps) {
+  using ML = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
+  using VL = Eigen::Matrix<long double, Eigen::Dynamic, 1>;
+  const Eigen::Index n = A0.rows();
+  const ML A = A0.cast<long double>(), G = G0.cast<long double>(), Q = Q0.cast<long double>();
+  ML X = X0.cast<long double>();
+  for (int it = 0; it < steps; ++it) {
+    const ML Acl = A - G * X;
+    const ML Res = A.transpose() * X + X * A - X * G * X + Q;
+    // vec(Acl^T D + D Acl) = (I (x) Acl^T + Acl^T (x) I) vec D, column-major vec.
+    ML K = ML::Zero(n * n, n * n);
+    for (Eigen::Index j = 0; j < n; ++j)
+      for (Eigen::Index i = 0; i < n; ++i) {
+        for (Eigen::Index k = 0; k < n; ++k) K(j * n + i, j * n + k) += Acl(k, i);
+        for (Eigen::Index l = 0; l < n; ++l) K(j * n + i, l * n + i) += Acl(l, j);
+      }
+    const VL rhs = -Eigen::Map<const VL>(Res.data(), n * n);
+    const VL d = K.fullPivLu().solve(rhs);
+    const ML D = Eigen::Map<const ML>(d.data(), n, n);
+    X += 0.5L * (D + D.transpose());
+  }
+  return X.cast<double>();
+}
+
+struct ScaledCase {
+  std::string name;
+  MatrixXd A, G, Q;
+  bool plain_must_fail;  // the old default is expected outside the bound
+};
+
+std::vector<ScaledCase> BadlyScaledCases() {
+  std::vector<ScaledCase> cases;
+  // The issue's 6-state problem: diagonal Q spanning 1..1e5 (Q = diag(10^i)), A and B
+  // (6x2, G = B B^T) standard normal. 30 seeded draws.
+  for (unsigned seed = 1; seed <= 30; ++seed) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> nd;
+    const MatrixXd A = MatrixXd::NullaryExpr(6, 6, [&] { return nd(rng); });
+    const MatrixXd B = MatrixXd::NullaryExpr(6, 2, [&] { return nd(rng); });
+    Eigen::VectorXd q(6);
+    for (int i = 0; i < 6; ++i) q(i) = std::pow(10.0, i);
+    cases.push_back({"6-state, Q = diag(1..1e5), seed " + std::to_string(seed), A,
+                     B * B.transpose(), MatrixXd(q.asDiagonal()), false});
+  }
+  // CAREX with parameters that make H badly scaled (BB01AD).
+  const auto carex = [&](int g, int nr, double p, const char* why, bool plain_fails) {
+    const CarexExample ex = bb01ad_carex(g, nr, p);
+    REQUIRE(ex.info == 0);
+    cases.push_back({"CAREX " + std::to_string(g) + "." + std::to_string(nr) + " (" + why + ")",
+                     ex.A, ex.G, ex.Q, plain_fails});
+  };
+  carex(2, 1, 1e-6, "EPS = 1e-6: ||X|| ~ 1e12, U11 nearly singular unscaled", true);
+  carex(2, 3, 1e6, "EPS = 1e6: ||A|| ~ 1e6, X spans 1e-3..1e3", false);
+  carex(2, 6, 1e6, "EPS = 1e6: ||Q|| ~ 1e6, ||G|| ~ 1e-6", true);
+  carex(2, 7, 1e-6, "EPS = 1e-6: stiff A, ||A|| ~ 1e6", false);
+  // The paper's RLV T0 problem (Eq. 11): Q spans 7 orders of magnitude.
+  const thetad::RlvDesignParameters params;
+  const auto model = thetad::make_rlv_model(params);
+  const auto design = thetad::make_rlv_design(params);
+  Eigen::Matrix<double, 9, 9> G0;
+  model.G(G0);
+  cases.push_back({"RLV T0 (A0, G0, Q), Eq. (11)", design.A0, G0, design.Q, true});
+  return cases;
+}
+
+TEST_CASE("Badly scaled CAREs: the default solve is within n eps kappa of a Newton-refined "
+          "SB02MD solution, with residual within n eps kappa; the plain Schur method is not",
+          "[care][oracle][carex][scaling]") {
+  using thetad::test::tol::bound;
+  thetad::test::tol::RatioTracker dflt_err("default: error / (n eps kappa)"),
+      dflt_res("default: residual / (n eps kappa)"), plain_err("plain Schur: error / (n eps kappa)");
+  int plain_failures = 0, plain_failures_6state = 0;
+  for (const ScaledCase& c : BadlyScaledCases()) {
+    INFO(c.name);
+    const auto sb = sb02md_care(c.A, c.G, c.Q, /*scale=*/true);
+    REQUIRE(sb.info == 0);
+    const MatrixXd Xref = NewtonRefinedLongDouble(c.A, c.G, c.Q, sb.X, 4);
+    const double kappa = thetad::test::care_condition(c.A, c.G, c.Q, Xref);
+    const double n = double(c.A.rows());
+    // Bound n eps kappa: a backward-stable solver perturbs the data by a relative
+    // eta <= c n eps (c ~ 1 for the Schur method on a balanced H, Laub 1979; Newton's
+    // correction keeps it there), and first-order perturbation theory gives
+    // ||dX|| / ||X|| <= kappa eta (care_condition.hpp). The relative residual is at most
+    // ||Om|| ||dX|| / (2 ||A|| ||X||) <= the same quantity. Measured worst ratios of the
+    // default (both BLAS backends, printed below) are <= 0.09: k = 1 keeps a 10x margin
+    // and still fails the plain method by up to 1e11.
+    const double b = bound(n, kappa);
+    INFO("kappa = " << kappa << ", bound = " << b);
+    const auto r = thetad::solve_care_g(c.A, c.G, c.Q);
+    REQUIRE(r.ok());
+    const double err = RelErr(r.X, Xref);
+    INFO("default: error " << err << ", relative residual " << r.relative_residual
+                           << " (Schur step " << r.schur_relative_residual << ", "
+                           << r.refinement_steps << " refinement steps)");
+    CHECK(dflt_err.add(err, b));
+    CHECK(dflt_res.add(r.relative_residual, b));
+    CHECK(r.relative_residual <= r.schur_relative_residual);  // refinement kept only if better
+    const auto p = thetad::solve_care_g(c.A, c.G, c.Q, PlainSchur());
+    const double perr = p.ok() ? RelErr(p.X, Xref) : std::numeric_limits<double>::infinity();
+    INFO("plain Schur: status " << thetad::to_string(p.status) << ", error " << perr);
+    const bool plain_out = !plain_err.add(perr, b);
+    plain_failures += plain_out ? 1 : 0;
+    if (c.name.rfind("6-state", 0) == 0) plain_failures_6state += plain_out ? 1 : 0;
+    if (c.plain_must_fail) CHECK(plain_out);
+  }
+  std::cout << dflt_err.summary() << "\n" << dflt_res.summary() << "\n" << plain_err.summary()
+            << "\nplain Schur outside the bound on " << plain_failures << " cases ("
+            << plain_failures_6state << " of the 30 6-state draws)\n";
+  // The old default fails the bound on the issue's problem class (measured: 7 of 30 draws with
+  // reference BLAS/LAPACK, 6 with OpenBLAS; worst 2e11 x the bound on CAREX 2.6), so this test can fail.
+  CHECK(plain_failures_6state >= 3);
 }
 
 }  // namespace

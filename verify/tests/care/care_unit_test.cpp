@@ -4,6 +4,9 @@
 #include <gtest/gtest.h>
 
 #include <thetad/thetad.hpp>
+#include <tolerance.hpp>
+
+#include "care_condition.hpp"
 
 #include <cmath>
 #include <limits>
@@ -62,6 +65,13 @@ TEST(CareOptions, DefaultsValidateAndBadTolerancesAreRejectedByName) {
   ExpectInvalidArgument([&] { o.validate(); }, {"CareOptions::rcond_min"});
   o.rcond_min = 1.0;
   ExpectInvalidArgument([&] { o.validate(); }, {"CareOptions::rcond_min"});
+  CareOptions steps;
+  steps.refinement_steps = -1;
+  ExpectInvalidArgument([&] { steps.validate(); }, {"CareOptions::refinement_steps", "[0, 8]", "-1"});
+  steps.refinement_steps = 9;
+  ExpectInvalidArgument([&] { steps.validate(); }, {"CareOptions::refinement_steps", "9"});
+  steps.refinement_steps = 8;
+  EXPECT_NO_THROW(steps.validate());
   ExpectInvalidArgument([&] { (void)CareSolver<>(2, o); }, {"CareOptions::rcond_min"});
   const Laub1 p;
   ExpectInvalidArgument([&] { (void)thetad::solve_care(p.A, p.B, p.Q, p.R, o); },
@@ -79,10 +89,14 @@ TEST(Care, LaubExample1MatchesItsExactSolution) {
   EXPECT_LE(r.relative_residual, 10 * kEps);
   EXPECT_EQ(r.stable_count, 2);
   EXPECT_GT(r.rcond_u11, 0.1);
-  // Closed loop A - B B^T X = [0 1; -1 -2]: double eigenvalue -1.
+  // Closed loop A - B B^T X = [0 1; -1 -2]: double, defective eigenvalue -1. A
+  // perturbation of size delta ~ eps ||Acl|| (||Acl||_F = sqrt 6) splits a 2x2 Jordan
+  // block by ~ sqrt(delta) = 3.7e-8; k = 4 on sqrt(eps ||Acl||) for the rounding of
+  // X (10 eps above) entering Acl.
+  const double split = 4.0 * std::sqrt(kEps * std::sqrt(6.0));
   for (Eigen::Index i = 0; i < 2; ++i) {
-    EXPECT_NEAR(r.closed_loop_eigenvalues(i).real(), -1.0, 1e-7);
-    EXPECT_NEAR(r.closed_loop_eigenvalues(i).imag(), 0.0, 1e-7);
+    EXPECT_NEAR(r.closed_loop_eigenvalues(i).real(), -1.0, split);
+    EXPECT_NEAR(r.closed_loop_eigenvalues(i).imag(), 0.0, split);
   }
 }
 
@@ -94,7 +108,10 @@ TEST(Care, ScalarEquationMatchesClosedFormRoot) {
     const auto r = thetad::solve_care_g(M1(a), M1(g), M1(q));
     ASSERT_TRUE(r.ok()) << "a = " << a;
     EXPECT_NEAR(r.X(0, 0), x, 4 * kEps * x) << "a = " << a;
-    EXPECT_NEAR(r.closed_loop_eigenvalues(0).real(), -std::sqrt(a * a + g * q), 1e-12 * (1 + std::abs(a)));
+    // a - g x with x to 4 eps x: error <= 4 eps g x + eps (|a| + g x) (one subtraction);
+    // k = 8 on |a| + g x covers both.
+    EXPECT_NEAR(r.closed_loop_eigenvalues(0).real(), -std::sqrt(a * a + g * q),
+                thetad::test::tol::bound(8.0, std::abs(a) + g * x));
   }
 }
 
@@ -278,7 +295,12 @@ TEST(CareSolver, ReusedSolverSolvesASequenceOfDifferentProblems) {
     const Eigen::Matrix<double, 1, 1> A{a}, G{g}, Q{q};
     const auto& r = solver.solve_g(A, G, Q);
     ASSERT_TRUE(r.ok());
-    EXPECT_NEAR(r.X(0, 0), (a + std::sqrt(a * a + g * q)) / g, 1e-14 * (1 + std::abs(a)));
+    // Scalar CARE: condition kappa = (q + 2|a| x + g x^2) / (x * 2 sqrt(a^2 + g q))
+    // (care_condition.hpp with n = 1); backward stable -> within 4 eps kappa x (k = 4: the
+    // closed-form root itself carries ~ 2 eps, the solver ~ 2 eps kappa).
+    const double x = (a + std::sqrt(a * a + g * q)) / g;
+    const double kappa = (q + 2.0 * std::abs(a) * x + g * x * x) / (x * 2.0 * std::sqrt(a * a + g * q));
+    EXPECT_NEAR(r.X(0, 0), x, thetad::test::tol::bound(4.0, kappa * x));
   }
 }
 
@@ -301,28 +323,75 @@ TEST(Care, FixedSizeAndDynamicSizePathsGiveTheSameX) {
   ASSERT_TRUE(rd.ok());
   ASSERT_TRUE(rf.ok());
   // Same algorithm, same LAPACK calls: equal up to the rounding of the different Eigen
-  // kernels (fixed vs dynamic product code paths).
-  EXPECT_LE((rd.X - rf.X).norm() / rd.X.norm(), 1e3 * kEps);
+  // kernels (fixed vs dynamic product code paths). Each is within n eps kappa of the exact
+  // X (backward stable, care_condition.hpp), so they are within 2 n eps kappa; k = 4n
+  // (2x for the estimate of kappa).
+  const MatrixXd G = B * B.transpose();
+  const double agree = thetad::test::tol::bound(4.0 * 9, thetad::test::care_condition(A, G, Q, rd.X));
+  EXPECT_LE((rd.X - rf.X).norm() / rd.X.norm(), agree);
   // The G form and the reusable fixed-size solver agree too.
   CareSolver<9> solver;
   const Eigen::Matrix<double, 9, 9> Gf = Bf * Bf.transpose();
   const auto& rs = solver.solve_g(Af, Gf, Qf);
   ASSERT_TRUE(rs.ok());
-  EXPECT_LE((rs.X - rf.X).norm() / rf.X.norm(), 1e3 * kEps);
+  EXPECT_LE((rs.X - rf.X).norm() / rf.X.norm(), agree);
 }
 
 TEST(Care, ScalingLeavesTheSolutionOfAWellScaledProblemUnchanged) {
   std::mt19937_64 rng(3);
   const MatrixXd A = RandomMatrix(rng, 5, 5), B = RandomMatrix(rng, 5, 2);
   const MatrixXd Q = 100.0 * MatrixXd::Identity(5, 5), R = MatrixXd::Identity(2, 2);
-  const auto plain = thetad::solve_care(A, B, Q, R);
+  CareOptions unscaled;
+  unscaled.scale = false;
+  const auto plain = thetad::solve_care(A, B, Q, R, unscaled);
   CareOptions scaled;
   scaled.scale = true;
   const auto s = thetad::solve_care(A, B, Q, R, scaled);
   ASSERT_TRUE(plain.ok());
   ASSERT_TRUE(s.ok());
-  EXPECT_LE((plain.X - s.X).norm() / plain.X.norm(), 1e-12);
-  EXPECT_LE(s.relative_residual, 1e-13);
+  // Both within n eps kappa of the exact X (backward stable): 2 n eps kappa apart, k = 4n
+  // (2x for the estimate); the residual within n eps kappa (see care_spec.cpp, badly
+  // scaled cases, for the argument).
+  const MatrixXd G = B * B.transpose();
+  const double kappa = thetad::test::care_condition(A, G, Q, plain.X);
+  EXPECT_LE((plain.X - s.X).norm() / plain.X.norm(), thetad::test::tol::bound(4.0 * 5, kappa));
+  EXPECT_LE(s.relative_residual, thetad::test::tol::bound(5.0, kappa));
+}
+
+TEST(Care, RefinementStepIsKeptOnlyWhenItLowersTheResidual) {
+  // The 6-state badly scaled class of issue 10 (diagonal Q 1..1e5): the plain Schur solve
+  // leaves a residual well above roundoff, one Newton-Kleinman step lowers it.
+  std::mt19937_64 rng(2);
+  std::normal_distribution<double> nd;
+  const MatrixXd A = MatrixXd::NullaryExpr(6, 6, [&] { return nd(rng); });
+  const MatrixXd B = MatrixXd::NullaryExpr(6, 2, [&] { return nd(rng); });
+  Eigen::VectorXd qd(6);
+  for (int i = 0; i < 6; ++i) qd(i) = std::pow(10.0, i);
+  const MatrixXd Q = qd.asDiagonal(), G = B * B.transpose();
+  CareOptions none;
+  none.refinement_steps = 0;
+  CareOptions two;
+  two.refinement_steps = 2;
+  const auto r0 = thetad::solve_care_g(A, G, Q, none);
+  const auto r2 = thetad::solve_care_g(A, G, Q, two);
+  ASSERT_TRUE(r0.ok());
+  ASSERT_TRUE(r2.ok());
+  EXPECT_EQ(r0.refinement_steps, 0);
+  EXPECT_EQ(r0.relative_residual, r0.schur_relative_residual);
+  // Same Schur step in both (identical inputs and options up to refinement).
+  EXPECT_EQ(r2.schur_relative_residual, r0.schur_relative_residual);
+  EXPECT_GE(r2.refinement_steps, 1);
+  EXPECT_LE(r2.refinement_steps, 2);
+  EXPECT_LT(r2.relative_residual, r0.relative_residual);
+  // Reported residual = the residual of the returned X (recomputed here independently).
+  const MatrixXd AtX = A.transpose() * r2.X, XGX = r2.X * G * r2.X;
+  const double res = (AtX + AtX.transpose() - XGX + Q).norm() / (2.0 * AtX.norm() + XGX.norm() + Q.norm());
+  // Both evaluate the same formula in different operation order: each entry of the
+  // residual matrix carries an absolute rounding error <= gamma(2n) times the entries'
+  // magnitudes, i.e. <= 2n eps relative to the denominator (k = 2n = 12).
+  EXPECT_NEAR(r2.relative_residual, res, thetad::test::tol::bound(12.0, 1.0));
+  // The closed loop of the returned X is Hurwitz.
+  EXPECT_LT(r2.closed_loop_eigenvalues.real().maxCoeff(), 0.0);
 }
 
 }  // namespace

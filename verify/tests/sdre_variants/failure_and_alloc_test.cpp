@@ -10,6 +10,7 @@
 
 #include "rlv_ascent.hpp"
 #include "alloc_counter.hpp"
+#include "tolerance.hpp"
 #include "thetad/reference/bartels_stewart.hpp"
 #include "thetad/reference/care_sign.hpp"
 #include "thetad/reference/newton_kleinman.hpp"
@@ -38,12 +39,16 @@ M2 diag_a() { return (M2() << 1.0, 0.0, 0.0, -2.0).finished(); }
 M2 analytic_x() {
   return (M2() << 1.0 + std::sqrt(2.0), 0.0, 0.0, -2.0 + std::sqrt(5.0)).finished();
 }
+// Each scalar CARE has condition kappa = (1 + 2|a| x + x^2) / (2 x sqrt(a^2 + 1)) <= 2
+// (a = 1: 1.7, a = -2: 1.9); a backward-stable solver is within n eps kappa x, the
+// closed-form roots within 2 eps: k = 16 = 4 n kappa (2x margin on the estimate).
+double analytic_tol() { return thetad::test::tol::bound(16.0, analytic_x().norm()); }
 
 TEST(SignCare, MatchesAnalyticSolutionOfDecoupledScalarCares) {
   SignCareSolver<2> s;
   const auto& r = s.solve_g(diag_a(), M2::Identity(), M2::Identity());
   ASSERT_TRUE(r.ok());
-  EXPECT_LE((r.X - analytic_x()).norm(), 1e-14);
+  EXPECT_LE((r.X - analytic_x()).norm(), analytic_tol());
   EXPECT_GT(r.iterations, 0);
   EXPECT_STREQ(thetad::reference::to_string(r.status), "Ok");
 }
@@ -56,7 +61,7 @@ TEST(NewtonKleinman, MatchesAnalyticSolutionOfDecoupledScalarCares) {
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(r.source, NewtonKleinmanSource::NewtonKleinman);
   EXPECT_EQ(r.fallback, NewtonKleinmanFallback::None);
-  EXPECT_LE((r.X - analytic_x()).norm(), 1e-14);
+  EXPECT_LE((r.X - analytic_x()).norm(), analytic_tol());
 }
 
 TEST(SignCare, NonFiniteInputGivesStatusAndZeroX) {
@@ -154,7 +159,7 @@ TEST(NewtonKleinman, ColdStartUsesSchurFallbackThenWarmStartsFromItsOwnSolution)
   EXPECT_EQ(r1.source, NewtonKleinmanSource::SchurFallback);
   EXPECT_EQ(r1.fallback, NewtonKleinmanFallback::NoWarmStart);
   EXPECT_STREQ(thetad::reference::to_string(r1.fallback), "NoWarmStart");
-  EXPECT_LE((r1.X - analytic_x()).norm(), 1e-13);
+  EXPECT_LE((r1.X - analytic_x()).norm(), analytic_tol());
   const auto& r2 = nk.solve_g(diag_a(), M2::Identity(), M2::Identity());
   ASSERT_TRUE(r2.ok());
   EXPECT_EQ(r2.source, NewtonKleinmanSource::NewtonKleinman);
@@ -176,7 +181,7 @@ TEST(NewtonKleinman, NonStabilizingWarmStartFallsBackToSchurAndIsCounted) {
   EXPECT_EQ(r.fallback, NewtonKleinmanFallback::WarmStartNotStabilizing);
   EXPECT_STREQ(thetad::reference::to_string(r.fallback), "WarmStartNotStabilizing");
   EXPECT_EQ(r.source, NewtonKleinmanSource::SchurFallback);
-  EXPECT_LE((r.X - analytic_x()).norm(), 1e-13);
+  EXPECT_LE((r.X - analytic_x()).norm(), analytic_tol());
   EXPECT_EQ(nk.counters().not_stabilizing, 1u);
   EXPECT_EQ(nk.counters().fallbacks(), 1u);
 }
@@ -247,7 +252,8 @@ TEST(BartelsStewart, FailurePathsGiveStatuses) {
   EXPECT_FALSE(bs.solve(M2::Constant(kNaN), X));
   EXPECT_EQ(bs.status(), BartelsStewartStatus::NonFiniteInput);
   ASSERT_TRUE(bs.solve(M2::Identity(), X));
-  EXPECT_LE((X + 0.5 * M2::Identity()).norm(), 1e-15);  // A = -I: Aᵀ X + X A = -2 X = I
+  // A = -I: Aᵀ X + X A = -2 X = I, X = -I/2; k = 4 = 2n roundings of ||X||_F.
+  EXPECT_LE((X + 0.5 * M2::Identity()).norm(), thetad::test::tol::bound(4.0, 0.5 * std::sqrt(2.0)));
 }
 
 // --- controllers ---------------------------------------------------------------------
@@ -281,7 +287,10 @@ void check_controller_failure_paths() {
   ASSERT_EQ(c.gain(x, 0.0, P), ControlStatus::Ok);
   // u = -R^-1 B^T P x with the P just computed.
   const Eigen::Vector2d B(x(1), 1.0);
-  EXPECT_NEAR(u(0), -(B.transpose() * P * x)(0), 1e-12);
+  // Same products in possibly different order: a 2x2 then 2-term inner product, error
+  // <= gamma(4) |B|^T |P| |x|; k = 4.
+  const double u_tol = thetad::test::tol::bound(4.0, (B.cwiseAbs().transpose() * P.cwiseAbs() * x.cwiseAbs())(0));
+  EXPECT_NEAR(u(0), -(B.transpose() * P * x)(0), u_tol);
   EXPECT_FALSE(c.holding_last_gain());
   // Non-finite state: u = 0.
   EXPECT_EQ(c.control(Eigen::Vector2d(kNaN, 0.0), 0.0, u), ControlStatus::NonFiniteInput);
@@ -294,7 +303,8 @@ void check_controller_failure_paths() {
   EXPECT_TRUE(c.holding_last_gain());
   EXPECT_EQ(P, P_last);
   EXPECT_EQ(c.control(x0, 0.0, u), ControlStatus::RiccatiFailed);
-  EXPECT_NEAR(u(0), -(Eigen::Vector2d(0.0, 1.0).transpose() * P_last * x0)(0), 1e-12);
+  EXPECT_NEAR(u(0), -(Eigen::Vector2d(0.0, 1.0).transpose() * P_last * x0)(0),
+              thetad::test::tol::bound(4.0, (P_last.cwiseAbs() * x0.cwiseAbs()).norm()));
   EXPECT_EQ(c.design().Q, Eigen::Matrix2d::Identity());
 }
 

@@ -6,7 +6,9 @@
 
 #include <iostream>
 
+#include "../care/care_condition.hpp"
 #include "rlv_ascent.hpp"
+#include "tolerance.hpp"
 #include "thetad/reference/sdre.hpp"
 #include "thetad/reference/sdre_variants.hpp"
 #include "thetad/rlv_model.hpp"
@@ -19,7 +21,10 @@ using Schur = thetad::reference::SdreController<RlvAttitudeModel>;
 using Sign = thetad::reference::SdreSignController<RlvAttitudeModel>;
 using Nk = thetad::reference::SdreNewtonKleinmanController<RlvAttitudeModel>;
 
-constexpr double kAgreement = 1e-8;
+// Agreement per cycle follows that cycle's conditioning: two backward-stable CARE
+// solvers are within 2 n eps kappa (care_condition.hpp); k = 4n = 36 (2x for the first-
+// order estimate), capped at the 1e-8.
+double agreement(double kappa) { return std::min(1e-8, thetad::test::tol::bound(36.0, kappa)); }
 constexpr double kControlPeriod = 0.02;  // 50 Hz
 constexpr double kAscentEnd = 187.5;     // s, main-engine cutoff
 
@@ -31,6 +36,7 @@ TEST(SdreVariants, AgreeWithSchurTo1e8AlongRlvAscentAndNewtonKleinmanFallsBackOn
   Sign sign(model, design);
   Nk nk(model, design);
   double worst_sign = 0.0, worst_nk = 0.0, worst_t_sign = 0.0, worst_t_nk = 0.0;
+  thetad::test::tol::RatioTracker sign_ratio("sign vs Schur P"), nk_ratio("NK vs Schur P");
   int cycles = 0;
   for (double t = 0.0; t <= kAscentEnd; t += kControlPeriod, ++cycles) {
     const auto s = thetad::test::ascent_sample(t);
@@ -43,6 +49,12 @@ TEST(SdreVariants, AgreeWithSchurTo1e8AlongRlvAscentAndNewtonKleinmanFallsBackOn
     ASSERT_EQ(nk.gain(s.x, t, P_nk), ControlStatus::Ok) << "t=" << t;
     const double ds = (P_sign - P_ref).norm() / P_ref.norm();
     const double dn = (P_nk - P_ref).norm() / P_ref.norm();
+    RlvAttitudeModel::StateMatrix F, G;
+    schur.model().F(s.x, t, F);
+    schur.model().G(G);
+    const double bound = agreement(thetad::test::care_condition(F, G, design.Q, P_ref));
+    EXPECT_TRUE(sign_ratio.add(ds, bound)) << "t=" << t;
+    EXPECT_TRUE(nk_ratio.add(dn, bound)) << "t=" << t;
     if (ds > worst_sign) { worst_sign = ds; worst_t_sign = t; }
     if (dn > worst_nk) { worst_nk = dn; worst_t_nk = t; }
     // The controls agree as well, every 10th cycle: u = -I Gw (P x)_w, so a P error dP
@@ -52,7 +64,7 @@ TEST(SdreVariants, AgreeWithSchurTo1e8AlongRlvAscentAndNewtonKleinmanFallsBackOn
       ASSERT_EQ(schur.control(s.x, t, u_ref), ControlStatus::Ok);
       ASSERT_EQ(nk.control(s.x, t, u_nk), ControlStatus::Ok);
       const double scale = (s.inertia * params.g_omega).norm() * P_ref.norm() * s.x.norm();
-      EXPECT_LE((u_nk - u_ref).norm(), kAgreement * scale) << "t=" << t;
+      EXPECT_LE((u_nk - u_ref).norm(), 1e-8 * scale) << "t=" << t;  // the cap, as P
     }
   }
   const auto& c = nk.solver().counters();
@@ -66,8 +78,7 @@ TEST(SdreVariants, AgreeWithSchurTo1e8AlongRlvAscentAndNewtonKleinmanFallsBackOn
   ::testing::Test::RecordProperty("nk_mean_steps_x100",
                                   static_cast<int>(100.0 * static_cast<double>(c.newton_steps) /
                                                    static_cast<double>(c.converged)));
-  EXPECT_LE(worst_sign, kAgreement);
-  EXPECT_LE(worst_nk, kAgreement);
+  std::cout << sign_ratio.summary() << "\n" << nk_ratio.summary() << "\n";
   EXPECT_EQ(c.no_warm_start, 1u);
   EXPECT_EQ(c.fallbacks(), 0u);
 }
