@@ -73,14 +73,21 @@ enum class CareStatus {
 /// Settings of the CARE solver. Defaults are chosen for double precision; each tolerance
 /// is a multiple k*eps of the unit roundoff eps = 2.2e-16 with the reason for k given.
 /// The three preconditioning / refinement switches were measured on badly scaled problems
-/// (verify/tests/care/care_spec.cpp, "badly scaled" cases; relative errors against a
-/// long-double Newton-refined SB02MD solution): a 6-state CARE with diagonal Q spanning
-/// 1..1e5 (30 random draws), CAREX 2.1, 2.3, 2.6, 2.7. Worst relative error, 6-state set:
-/// none 3.0e-7, scale 4.9e-11, balance 3.6e-10, one refinement step 8.8e-11, all three
-/// 4.5e-11; CAREX 2.6 (EPS=1e6) needs scale (none: 3.7e-4, balance alone 3.7e-4),
-/// CAREX 2.7 (EPS=1e-6) needs balance (none and scale: 1.3e-3, balance 3.3e-12, balance +
-/// one step 6.7e-17). Only all three together reached the accuracy the conditioning
-/// allows on every case, so all three are on by default.
+/// (relative errors against SB02MD refined by Newton's method in long double; the cases
+/// of verify/tests/care/care_spec.cpp "Badly scaled CAREs"; reference BLAS / OpenBLAS):
+///   * 6-state CARE, diagonal Q spanning 1..1e5, 30 random draws (kappa up to ~1e9),
+///     worst error: none 1.0e-7 / 3.0e-7; scale 1.3e-10 / 4.9e-11; balance 7.4e-10 /
+///     3.6e-10; one refinement step 4.7e-11 / 8.8e-11; all three 1.5e-10 / 4.5e-11;
+///   * CAREX 2.6 (EPS = 1e6, kappa ~ 10): none and balance 3.7e-4..8.9e-4, scale 4e-16;
+///     at EPS = 1e8 only scaled solves succeed;
+///   * CAREX 2.7 (EPS = 1e-6, stiff A): none and scale 1.3e-3, balance 3e-12, balance +
+///     one step 1e-16;
+///   * CAREX 2.1 (EPS = 1e-6): none 2e-5, scale or balance <= 1.2e-16;
+///   * the RLV T0 problem (Q spans 7 orders): none 1.4e-8, scale 1.4e-10, balance 2e-15,
+///     balance + one step 1.5e-16; along the SDRE ascent (188 samples) none 2e-8,
+///     balance 4e-15.
+/// No single switch is enough everywhere; all three together are within 0.1 n eps kappa
+/// on every case, so all three are on by default.
 struct CareOptions {
   /// Scale the Hamiltonian as SLICOT SB02MD SCAL='G': with q = ||Q||_1, g = ||G||_1 and
   /// q > g > 0 (of the balanced data when `balance`), solve with Q/s and G*s (s = q/g;
@@ -96,10 +103,13 @@ struct CareOptions {
   /// Acl^T D + D Acl = -Res(X), Acl = A - G X (Schur form of Acl by dgees, then dtrsyl),
   /// X <- X + D. A step is kept only if it lowers the relative residual and A - G X stays
   /// Hurwitz; the loop stops at the first step that does not. 0 = none; must be in
-  /// [0, 8]. Default 1 (a second step changed the worst measured error by < 2x, and
-  /// costs another ~ 45 n^3 flops). The offline theta-D design refines T0 further itself
-  /// (ThetaDDesign::t0_refinement_steps). An online caller that must bound time per call
-  /// (the SDRE reference) may set 0: the solve then costs ~ 10% less (measured, n = 9).
+  /// [0, 8] (Newton converges quadratically: more steps than a few change nothing).
+  /// Default 1 (a second step changed no measured worst error by more than 2x). The
+  /// offline theta-D design refines T0 further itself (ThetaDDesign::t0_refinement_steps).
+  /// Cost measured on CareSolver<9> along the RLV ascent (both backends, interleaved
+  /// runs): balancing and scaling +-3% (not measurable), one step +14-15%, two +29-30%.
+  /// An online caller that must bound time per call (the SDRE reference) may set 0: on
+  /// the RLV problem balancing alone already gives ~ 4e-15.
   int refinement_steps = 1;
   /// A Hamiltonian eigenvalue lambda_i counts as "on the imaginary axis" (->
   /// NoStabilizingSolution) when the sign of its real part is not certified by first-order
