@@ -16,6 +16,7 @@
 #include <stdexcept>
 
 #include "thetad/rlv_model.hpp"
+#include "tolerance.hpp"
 #include "thetad/theta_d.hpp"
 
 namespace {
@@ -23,6 +24,7 @@ namespace {
 using thetad::ControlStatus;
 using thetad::RlvAttitudeModel;
 constexpr double kDeg = std::numbers::pi / 180.0;
+namespace tol = thetad::test::tol;
 
 Eigen::Matrix3d inertia() {
   Eigen::Matrix3d I;
@@ -40,10 +42,18 @@ TEST(RlvModel, FReproducesEulersEquationsAndThe321Kinematics) {
   m.F(x, 0.0, F);
   const RlvAttitudeModel::StateVector f = F * x;
   // d/dt int e = e
-  EXPECT_LE((f.head<3>() - x.tail<3>()).norm(), 1e-15);
+  // F(0:3, :) x = 0 ... 0 + 1 e: exact products, one rounding at most (k = 1)
+  EXPECT_LE((f.head<3>() - x.tail<3>()).norm(), tol::bound(1, x.tail<3>().norm()));
   // Euler's equation with tau = 0: I w' = -w x (I w)   (Eq. 21)
   const Eigen::Vector3d wdot = -inertia().inverse() * w.cross(inertia() * w);
-  EXPECT_LE((f.segment<3>(3) - wdot).norm(), 1e-12 * wdot.norm());
+  // Both sides are three chained 3x3 products (-I^-1 Omega I x vs -I^-1 (w x I w)), with
+  // cancellation in the cross product, so the scale is the magnitude | |I^-1||Omega||I||w| |:
+  // each side <= 3 products of 3 terms (+ the zero columns of F x, exact): 9 u per side,
+  // 18 u = 9 eps in all -> k = 9.
+  Eigen::Matrix3d Om;
+  Om << 0.0, -w(2), w(1), w(2), 0.0, -w(0), -w(1), w(0), 0.0;
+  const double mag = (inertia().inverse().cwiseAbs() * Om.cwiseAbs() * inertia().cwiseAbs() * w.cwiseAbs()).norm();
+  EXPECT_LE((f.segment<3>(3) - wdot).norm(), tol::bound(9, mag));
   // S(gamma) w equals the 3-2-1 Euler-angle rates: propagate the attitude quaternion by
   // q' = q (x) [0, w/2] over a short step and differentiate the extracted angles.
   const double h = 1e-6;
@@ -53,11 +63,20 @@ TEST(RlvModel, FReproducesEulersEquationsAndThe321Kinematics) {
     return thetad::quaternion_to_euler321(q * dq);
   };
   const Eigen::Vector3d rates = (advance(h) - advance(-h)) / (2 * h);
-  EXPECT_LE((f.tail<3>() - rates).norm(), 1e-8 * rates.norm());
+  // Central difference: rounding of the two extracted angle triples (|angle| <= pi; the
+  // quaternion product, the angle-axis quaternion and the atan2/asin extraction: <= 10
+  // roundings of pi per angle, 20 for a difference, sqrt 3 for the 3-vector norm), divided
+  // by 2h, plus the truncation h^2 / 6 times the third time derivative of the angles,
+  // O(||w||^3) with the derivatives of S(gamma) at theta = 0.6 rad below 10: 10 ||w||^3.
+  const double fd_bound = tol::bound(20.0 * std::sqrt(3.0), std::numbers::pi / (2 * h)) +
+                          h * h / 6.0 * 10.0 * std::pow(w.norm(), 3);
+  EXPECT_LE((f.tail<3>() - rates).norm(), fd_bound);
   // B = [0; I^-1; 0]
   RlvAttitudeModel::InputMatrix B;
   m.B(x, 0.0, B);
-  EXPECT_LE((B.middleRows<3>(3) - inertia().inverse()).norm(), 1e-15 * inertia().inverse().norm());
+  // the model stores inertia.inverse(), the same closed-form cofactor inverse of the same
+  // matrix: equal up to the compiler's contraction of its products (k = 2)
+  EXPECT_LE((B.middleRows<3>(3) - inertia().inverse()).norm(), tol::bound(2, inertia().inverse().norm()));
   EXPECT_EQ(B.topRows<3>().norm() + B.bottomRows<3>().norm(), 0.0);
 }
 
@@ -70,14 +89,25 @@ TEST(RlvModel, ScheduledRMakesBRinvBTransposeTheConstantG) {
   const Eigen::Matrix3d Rinv = inertia() * p.g_omega * inertia();  // R^-1 = I G_w I
   RlvAttitudeModel::StateMatrix G;
   m.G(G);
-  EXPECT_LE((B * Rinv * B.transpose() - G).norm(), 1e-12 * G.norm());
+  // B R^-1 B^T = I^-1 (I G_w I) I^-1: four 3-term products (12 u) plus the inverse's own
+  // relative error (<= ~2 cond(I) u per entry, cofactor formula), on the magnitude
+  // | |I^-1||I||G_w||I||I^-1| |: k = 6 + cond(I) (Frobenius condition number).
+  const Eigen::Matrix3d Iinv = inertia().inverse();
+  const double condI = inertia().norm() * Iinv.norm();
+  const double magG = (Iinv.cwiseAbs() * inertia().cwiseAbs() * p.g_omega.cwiseAbs() * inertia().cwiseAbs() *
+                       Iinv.cwiseAbs()).norm();
+  EXPECT_LE((B * Rinv * B.transpose() - G).norm(), tol::bound(6 + condI, magG));
   // u = -R^-1 B^T lambda
   RlvAttitudeModel::StateVector lambda;
   lambda << 1, 2, 3, 4, 5, 6, 7, 8, 9;
   Eigen::Vector3d u;
   m.input_from_costate(lambda, 0.0, lambda, u);
   const Eigen::Vector3d expect = -Rinv * B.transpose() * lambda;
-  EXPECT_LE((u - expect).norm(), 1e-12 * expect.norm());
+  // -I G_w lambda_w (2 products) vs -(I G_w I) I^-1 lambda_w (3 products + I^-1 I ~ 1):
+  // 3 terms each, 15 u, plus the inverse (cond(I) u): k = 8 + cond(I) on the magnitude.
+  const double magu = (inertia().cwiseAbs() * p.g_omega.cwiseAbs() * inertia().cwiseAbs() * Iinv.cwiseAbs() *
+                       lambda.segment<3>(3).cwiseAbs()).norm();
+  EXPECT_LE((u - expect).norm(), tol::bound(8 + condI, magu));
 }
 
 TEST(RlvModel, PitchGuardBoundsTheEulerRateMatrixAtNinetyDegrees) {
@@ -86,10 +116,14 @@ TEST(RlvModel, PitchGuardBoundsTheEulerRateMatrixAtNinetyDegrees) {
     const Eigen::Matrix3d S90 = RlvAttitudeModel::euler_rate_matrix(Eigen::Vector3d(phi, 90.0 * kDeg, 0.0), guard);
     const Eigen::Matrix3d Sg = RlvAttitudeModel::euler_rate_matrix(Eigen::Vector3d(phi, guard, 0.0), guard);
     ASSERT_TRUE(S90.allFinite());
-    EXPECT_LE(S90.cwiseAbs().maxCoeff(), 1.0 / std::cos(guard) + 1e-12);
-    // beyond the guard only sin(theta) still varies: S(90) is S(guard) with tan scaled by 1/sin(guard)
-    EXPECT_NEAR(S90(2, 2), Sg(2, 2), 1e-12 * std::abs(Sg(2, 2)) + 1e-15);
-    EXPECT_NEAR(S90(0, 2), Sg(0, 2) / std::sin(guard), 1e-12 * std::abs(Sg(0, 2)) + 1e-15);
+    // the largest entry, tan(theta) cos(phi) or cos(phi) / cos(theta) with |cos| clipped to
+    // cos(guard): <= 1 / cos(guard) up to 2 roundings (quotient, product)
+    EXPECT_LE(S90.cwiseAbs().maxCoeff(), 1.0 / std::cos(guard) + tol::bound(2, 1.0 / std::cos(guard)));
+    // beyond the guard only sin(theta) still varies: S(90) is S(guard) with tan scaled by
+    // 1/sin(guard). cos(guard) is not clipped at the guard itself, so (2,2) is the same
+    // quotient (bitwise); (0,2) = (sin/c) cos(phi) vs (1/c) cos(phi): 3 + 1 roundings.
+    EXPECT_EQ(S90(2, 2), Sg(2, 2));
+    EXPECT_NEAR(S90(0, 2), Sg(0, 2) / std::sin(guard), tol::bound(4, std::abs(S90(0, 2))));
   }
   // exact below the guard: Eq. (24)
   const Eigen::Vector3d g(0.3, 70.0 * kDeg, 0.1);
@@ -98,7 +132,7 @@ TEST(RlvModel, PitchGuardBoundsTheEulerRateMatrixAtNinetyDegrees) {
   EXPECT_DOUBLE_EQ(S(2, 2), std::cos(g(0)) / std::cos(g(1)));
   // symmetric for theta < -guard
   const Eigen::Matrix3d Sm = RlvAttitudeModel::euler_rate_matrix(Eigen::Vector3d(0.0, -90.0 * kDeg, 0.0), guard);
-  EXPECT_NEAR(Sm(2, 2), 1.0 / std::cos(guard), 1e-9);
+  EXPECT_NEAR(Sm(2, 2), 1.0 / std::cos(guard), tol::bound(2, 1.0 / std::cos(guard)));  // cos(0) / c: one quotient
   EXPECT_LT(Sm(0, 2), 0.0);
 }
 
@@ -167,9 +201,11 @@ TEST(RlvErrorAngles, VanishAcrossGimbalLockWhereEulerDifferencesJump) {
 
 TEST(RlvErrorAngles, AreWrappedToMinusPiPi) {
   const Eigen::Vector3d e = thetad::rlv_error_angles(Eigen::Vector3d(0, 0, 179.0 * kDeg), Eigen::Vector3d(0, 0, -179.0 * kDeg));
-  EXPECT_NEAR(e(2), -2.0 * kDeg, 1e-12);
+  // angles of size <= pi, a few operations (difference, wrap, rotation round trip): the
+  // round trip through the rotation costs ~10 roundings of pi -> k = 10
+  EXPECT_NEAR(e(2), -2.0 * kDeg, tol::bound(10, std::numbers::pi));
   const Eigen::Vector3d f = thetad::rlv_error_angles(Eigen::Vector3d(std::numbers::pi, 0, 0), Eigen::Vector3d::Zero());
-  EXPECT_NEAR(std::abs(f(0)), std::numbers::pi, 1e-12);
+  EXPECT_NEAR(std::abs(f(0)), std::numbers::pi, tol::bound(10, std::numbers::pi));  // as above
   EXPECT_GT(f(0), 0.0);  // -pi excluded
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> u(-4.0, 4.0);

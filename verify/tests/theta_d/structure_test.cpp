@@ -2,6 +2,9 @@
 // path"): the model's structure declaration is true, synthesis finds the structure, and the
 // structured u and P equal the general dense recursion (exploit_structure = false) to
 // rounding, for the RLV (ScheduledG, costate rows) and a ConstantR model with g~ != 0.
+// "To rounding" is the per-draw a-priori bound of series_rounding.hpp (the instance's
+// ||L^-1||, ||A~||, series terms, eps_i(t)); each comparison records diff / bound, and the
+// worst ratio is printed ("worst diff/bound = ...") and stored as a test property.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 false positive in Eigen rcond (CareSolver<9>)
 #pragma GCC diagnostic ignored "-Wrestrict"  // GCC 12 false positive on "literal" + std::string at -O3
@@ -12,13 +15,16 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <iostream>
 #include <numbers>
 #include <random>
 #include <stdexcept>
 #include <string>
 
+#include "series_rounding.hpp"
 #include "test_models.hpp"
 #include "theta_d_instances.hpp"
+#include "tolerance.hpp"
 #include "thetad/rlv_model.hpp"
 #include "thetad/theta_d.hpp"
 
@@ -27,7 +33,20 @@ namespace {
 using thetad::ControlStatus;
 using thetad::RlvAttitudeModel;
 using thetad::ThetaDController;
+namespace tol = thetad::test::tol;
 constexpr double kDeg = std::numbers::pi / 180.0;
+
+// The worst diff / bound of a structured-vs-general comparison must lie in [kMinRatio, 1]:
+// <= 1 is the bound; >= kMinRatio says the bound is not so loose that it checks nothing
+// (observed ~1e-3..1e-1 on both backends; reported per test).
+constexpr double kMinRatio = 1e-4;
+
+void report_ratio(const tol::RatioTracker& r, const char* property) {
+  std::cout << r.summary() << "\n";
+  ::testing::Test::RecordProperty(property, tol::fmt(r.worst()));
+  EXPECT_LE(r.worst(), 1.0) << r.summary();
+  EXPECT_GE(r.worst(), kMinRatio) << r.summary() << " (bound far too loose)";
+}
 
 // A random symmetric positive definite inertia of RLV size (1e6..5e6, products of inertia).
 Eigen::Matrix3d random_inertia(std::mt19937& rng) {
@@ -129,6 +148,7 @@ void set_sample(ThetaDController<Model>& c, const RlvSample& s) {
 
 TEST(ThetaDStructure, StructuredUAndPEqualTheGeneralPathAtRandomRlvStatesForKOneToFour) {
   std::mt19937 rng(5);
+  tol::RatioTracker ratio_p("RLV structured vs general P"), ratio_u("RLV structured vs general u");
   for (int K = 1; K <= 4; ++K) {
     for (const double k : {0.0, 0.7, 1.0}) {  // k_i != 0: eps_i(t) < 1
       const auto p = rlv_params(K, k, 0.03);
@@ -137,7 +157,7 @@ TEST(ThetaDStructure, StructuredUAndPEqualTheGeneralPathAtRandomRlvStatesForKOne
       ThetaDController<RlvAttitudeModel> cs(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
       ThetaDController<RlvAttitudeModel> cg(thetad::make_rlv_model(p), dg);
       ASSERT_TRUE(cs.structure().costate_rows);
-      double worst_u = 0.0, worst_p = 0.0;
+      const auto norms = thetad::test::lyapunov_inverse_norms(cg.lyapunov_operator());
       for (int trial = 0; trial < 30; ++trial) {
         const RlvSample s = random_rlv_sample(rng);
         set_sample(cs, s);
@@ -149,16 +169,35 @@ TEST(ThetaDStructure, StructuredUAndPEqualTheGeneralPathAtRandomRlvStatesForKOne
         ASSERT_EQ(cs.gain(s.x, s.t, Ps), ControlStatus::Ok);
         ASSERT_EQ(cg.gain(s.x, s.t, Pg), ControlStatus::Ok);
         ASSERT_GT(ug.norm(), 0.0);
-        worst_u = std::max(worst_u, (us - ug).norm() / ug.norm());
-        worst_p = std::max(worst_p, (Ps - Pg).norm() / Pg.norm());
-        // and the structured u is -I G_w (P x)_omega with its own full P (gain path)
+        RlvAttitudeModel::StateMatrix F;
+        RlvAttitudeModel::InputMatrix B;
+        cg.model().F(s.x, s.t, F);
+        cg.model().B(s.x, s.t, B);
+        // Both paths evaluate Eqs. (12)-(14), (19)-(20), (34) for this draw: the bound
+        // follows ||L^-1|| (Acl), ||A~(x, t)||, the T_i and eps_i(t) (series_rounding.hpp).
+        const auto b = thetad::test::series_difference_bound(cg, norms, F, B, s.x, s.t);
+        const double dp = (Ps - Pg).norm();
+        EXPECT_TRUE(ratio_p.add(dp, b.P)) << "K = " << K << ", k = " << k << ", trial " << trial
+                                          << ": ||Ps - Pg|| = " << dp << " > bound " << b.P;
+        // u = -I G_w lambda_omega (Eq. 33, rlv_model.hpp): |I||G_w| times the entrywise
+        // lambda bound, plus the two 3x3 products of each path (3-term inner products:
+        // 2 gamma(6) on |I||G_w||lambda_omega|).
+        const Eigen::Matrix3d IG = s.inertia.cwiseAbs() * cs.model().g_omega().cwiseAbs();
+        const double bound_u = (IG * b.lambda_entry.segment<3>(3)).norm() +
+                               2.0 * tol::gamma(6) * (IG * b.abs_lambda.segment<3>(3)).norm();
+        EXPECT_TRUE(ratio_u.add((us - ug).norm(), bound_u))
+            << "K = " << K << ", k = " << k << ", trial " << trial << ": ||us - ug|| = " << (us - ug).norm()
+            << " > bound " << bound_u;
+        // and the structured u is -I G_w (P x)_omega with its own full P (gain path): the
+        // same series with T_K from the full instead of the row-block product (same bound)
         const Eigen::Vector3d u_from_p = -(s.inertia * (cs.model().g_omega() * (Ps * s.x).segment<3>(3)));
-        worst_u = std::max(worst_u, (us - u_from_p).norm() / ug.norm());
+        EXPECT_TRUE(ratio_u.add((us - u_from_p).norm(), bound_u))
+            << "K = " << K << ", k = " << k << ", trial " << trial;
       }
-      EXPECT_LE(worst_u, 1e-12) << "K = " << K << ", k = " << k;
-      EXPECT_LE(worst_p, 1e-12) << "K = " << K << ", k = " << k;
     }
   }
+  report_ratio(ratio_p, "worst_diff_over_bound_P");
+  report_ratio(ratio_u, "worst_diff_over_bound_u");
 }
 
 template <int N, int M>
@@ -167,6 +206,8 @@ void expect_block_model_structured_equals_general(unsigned seed) {
   const Model model(seed);
   std::mt19937 rng(seed + 100);
   std::uniform_real_distribution<double> small(-0.3, 0.3), time(0.0, 20.0);
+  tol::RatioTracker ratio_p("block model structured vs general P"),
+      ratio_u("block model structured vs general u");
   for (int K = 1; K <= 4; ++K) {
     auto ds = model.design(K, 0.8, 0.1);
     auto dg = ds;
@@ -178,24 +219,37 @@ void expect_block_model_structured_equals_general(unsigned seed) {
     ASSERT_TRUE(cs.structure().g_support);
     EXPECT_EQ(cs.structure().support, 4);
     EXPECT_FALSE(cs.structure().costate_rows);  // ConstantR: B(x) varies, u needs all of P x
-    double worst_u = 0.0, worst_p = 0.0;
+    const auto norms = thetad::test::lyapunov_inverse_norms(cg.lyapunov_operator());
+    const Eigen::MatrixXd Rinv = Eigen::MatrixXd(ds.R).inverse();
     for (int trial = 0; trial < 20; ++trial) {
       typename Model::StateVector x(6);
       for (int i = 0; i < 6; ++i) x(i) = small(rng);
       if (trial % 2 == 0) x(1) = 0.0;  // g~ = 0: W_1 lives on the vech entries touching c
       const double t = time(rng);
       typename Model::InputVector us(2), ug(2);
-      typename Model::StateMatrix Ps(6, 6), Pg(6, 6);
+      typename Model::StateMatrix Ps(6, 6), Pg(6, 6), F(6, 6);
+      typename Model::InputMatrix B(6, 2);
       ASSERT_EQ(cs.control(x, t, us), ControlStatus::Ok);
       ASSERT_EQ(cg.control(x, t, ug), ControlStatus::Ok);
       ASSERT_EQ(cs.gain(x, t, Ps), ControlStatus::Ok);
       ASSERT_EQ(cg.gain(x, t, Pg), ControlStatus::Ok);
-      worst_u = std::max(worst_u, (us - ug).norm() / ug.norm());
-      worst_p = std::max(worst_p, (Ps - Pg).norm() / Pg.norm());
+      model.F(x, t, F);
+      model.B(x, t, B);
+      // Eqs. (12)-(14), (19)-(20) with the g~ sums (M1, M2), (34): per-draw bound
+      const auto b = thetad::test::series_difference_bound(cg, norms, F, B, x, t);
+      const double dp = (Ps - Pg).norm();
+      EXPECT_TRUE(ratio_p.add(dp, b.P)) << "K = " << K << ", trial " << trial << ": ||Ps - Pg|| = " << dp
+                                        << " > bound " << b.P;
+      // u = -R^-1 B^T lambda (Eq. 15): |R^-1||B|^T times the entrywise lambda bound, plus
+      // B^T lambda (n-term) and R^-1 v (m-term) products of each path: 2 gamma(n + m).
+      const Eigen::MatrixXd RB = Rinv.cwiseAbs() * Eigen::MatrixXd(B).cwiseAbs().transpose();
+      const double bound_u = (RB * b.lambda_entry).norm() + 2.0 * tol::gamma(6 + 2) * (RB * b.abs_lambda).norm();
+      EXPECT_TRUE(ratio_u.add((us - ug).norm(), bound_u))
+          << "K = " << K << ", trial " << trial << ": ||us - ug|| = " << (us - ug).norm() << " > bound " << bound_u;
     }
-    EXPECT_LE(worst_u, 1e-12) << "K = " << K;
-    EXPECT_LE(worst_p, 1e-12) << "K = " << K;
   }
+  report_ratio(ratio_p, "worst_diff_over_bound_P");
+  report_ratio(ratio_u, "worst_diff_over_bound_u");
 }
 
 TEST(ThetaDStructure, ConstantRBlockModelStructuredEqualsGeneralFixedSize) {
@@ -220,8 +274,20 @@ TEST(ThetaDStructure, A0DisagreeingWithFOutsideTheBlockFallsBackToTheDenseATilde
   Model::StateMatrix Ps, Pg;
   ASSERT_EQ(cs.gain(x, 1.0, Ps), ControlStatus::Ok);
   ASSERT_EQ(cg.gain(x, 1.0, Pg), ControlStatus::Ok);
-  EXPECT_LE((Ps - Pg).norm(), 1e-12 * Pg.norm());
-  EXPECT_GT((Ps - cs.T0()).norm(), 1e-3 * Pg.norm());  // the A0(0,0) shift is in the series
+  Model::StateMatrix F;
+  Model::InputMatrix B;
+  model.F(x, 1.0, F);
+  model.B(x, 1.0, B);
+  // one draw: the per-instance bound of series_rounding.hpp (Eqs. 12-14, 19-20, 34)
+  const auto b = thetad::test::series_difference_bound(
+      cg, thetad::test::lyapunov_inverse_norms(cg.lyapunov_operator()), F, B, x, 1.0);
+  tol::RatioTracker ratio_p("dense-A~ fallback structured vs general P");
+  EXPECT_TRUE(ratio_p.add((Ps - Pg).norm(), b.P)) << "||Ps - Pg|| = " << (Ps - Pg).norm() << " > " << b.P;
+  std::cout << ratio_p.summary() << "\n";
+  ::testing::Test::RecordProperty("worst_diff_over_bound_P", tol::fmt(ratio_p.worst()));
+  // Not a tolerance: the A0(0,0) shift must be visible in the series, at more than 1e-3
+  // of ||P|| (the terms are O(0.1 ||P||) here; rounding is ~1e-15 ||P||).
+  EXPECT_GT((Ps - cs.T0()).norm(), 1e-3 * Pg.norm());
 }
 
 TEST(ThetaDStructure, MalformedStructureDeclarationIsRejectedNamingTheHook) {
@@ -254,7 +320,10 @@ TEST(ThetaDStructure, RlvControlAfterGainKeepsTheFullLastTermOfGain) {
   Eigen::Vector3d u;
   ASSERT_EQ(c.control(s.x, s.t, u), ControlStatus::Ok);
   EXPECT_EQ((c.T(2) - T2).norm(), 0.0);
-  EXPECT_LE((P - c.T0() - c.T(1) - c.T(2)).norm(), 1e-14 * P.norm());
+  // P = (T0 + T1) + T2 (2 roundings) and the check's 3 subtractions, each of size at most
+  // sum |T_i| per entry: 5 u = 2.5 eps -> k = 3.
+  const RlvAttitudeModel::StateMatrix sum_abs = c.T0().cwiseAbs() + c.T(1).cwiseAbs() + c.T(2).cwiseAbs();
+  EXPECT_LE((P - c.T0() - c.T(1) - c.T(2)).norm(), tol::bound(3, sum_abs.norm()));
 }
 
 }  // namespace

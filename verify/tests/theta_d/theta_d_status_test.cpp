@@ -10,14 +10,18 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <iostream>
 #include <limits>
 #include <numbers>
 #include <random>
 #include <stdexcept>
 #include <string>
 
+#include "lyapunov_condition.hpp"
+#include "series_rounding.hpp"
 #include "test_models.hpp"
 #include "theta_d_instances.hpp"
+#include "tolerance.hpp"
 #include "thetad/lyapunov.hpp"
 #include "thetad/lyapunov_operator.hpp"
 #include "thetad/reference/sdre.hpp"
@@ -32,6 +36,22 @@ using thetad::RlvAttitudeModel;
 using thetad::ThetaDController;
 using ::testing::HasSubstr;
 using Eigen::MatrixXd;
+namespace tol = thetad::test::tol;
+
+// Residual bound of the dense-inverse solve vech(T) = X vech(W), X = LU-computed L_h^-1
+// (theta_d_test.cpp, check_terms, derives it): ||L_h X - I||_1 <= ~1.5 nv eps cond_1 and
+// the product's gamma(nv) give ||L(T) - W||_F <= sqrt(2 nv) 2 nv eps cond_1 ||W||_F, plus
+// the rounding of the residual's evaluation, (n + 2) u (2 || |T||A| ||_F + ||W||_F).
+double dense_residual_bound(const MatrixXd& A, const MatrixXd& T, const MatrixXd& W, double cond1) {
+  const double n = static_cast<double>(A.rows()), nv = n * (n + 1) / 2;
+  return std::sqrt(2.0 * nv) * 2.0 * nv * tol::kEps * cond1 * W.norm() +
+         (n + 2.0) * tol::kUnitRoundoff * (2.0 * (T.cwiseAbs() * A.cwiseAbs()).norm() + W.norm());
+}
+// Bartels-Stewart residual (Higham 16.2): 10 n eps (2 ||A||_F ||T||_F + ||W||_F), k = 10 n
+// as measured in lyapunov_spec.cpp.
+double bs_residual_bound(const MatrixXd& A, const MatrixXd& T, const MatrixXd& W) {
+  return 10.0 * static_cast<double>(A.rows()) * tol::kEps * (2.0 * A.norm() * T.norm() + W.norm());
+}
 
 template <class F>
 std::string thrown_message(F&& f) {
@@ -51,6 +71,7 @@ MatrixXd random_hurwitz(int n, unsigned seed) {
 }
 
 TEST(LyapunovOperator, SolvesRandomHurwitzEquationsToRoundoffFixedAndDynamic) {
+  tol::RatioTracker res("dense-inverse residual"), fwd("dense-inverse vs Bartels-Stewart");
   for (unsigned seed : {1u, 2u, 3u}) {
     const MatrixXd A = random_hurwitz(5, seed);
     std::mt19937 rng(seed + 10);
@@ -62,18 +83,23 @@ TEST(LyapunovOperator, SolvesRandomHurwitzEquationsToRoundoffFixedAndDynamic) {
     Eigen::Matrix<double, 5, 5> Tf;
     Lf.solve(Eigen::Matrix<double, 5, 5>(W), Tf);
     const MatrixXd Td = Ld.solve(W);
+    // forward errors: ||L^-1|| (exact, lyapunov_condition.hpp) times each residual bound
+    const double inv = thetad::test::lyapunov_conditioning(A).inverse_norm;
     for (const MatrixXd& T : {MatrixXd(Tf), Td}) {
-      EXPECT_LE((T * A + A.transpose() * T - W).norm(), 1e-12 * W.norm() * Lf.condition_number());
-      EXPECT_LE((T - bs).norm(), 1e-11 * bs.norm());
+      const double rb = dense_residual_bound(A, T, W, Lf.condition_number());
+      EXPECT_TRUE(res.add((T * A + A.transpose() * T - W).norm(), rb));
+      EXPECT_TRUE(fwd.add((T - bs).norm(), inv * (rb + bs_residual_bound(A, bs, W))));
       EXPECT_EQ((T - T.transpose()).norm(), 0.0);
     }
-    EXPECT_LE((Ld.apply(Td) - W).norm(), 1e-10 * W.norm());
+    EXPECT_TRUE(res.add((Ld.apply(Td) - W).norm(), dense_residual_bound(A, Td, W, Ld.condition_number())));
   }
+  std::cout << res.summary() << "\n" << fwd.summary() << "\n";
 }
 
 TEST(LyapunovOperator, SchurMethodMatchesBartelsStewartFixedAndDynamic) {
   thetad::LyapunovOperatorOptions schur;
   schur.method = thetad::LyapunovMethod::Schur;
+  tol::RatioTracker res("Schur-method residual"), fwd("Schur method vs Bartels-Stewart");
   for (unsigned seed : {6u, 7u, 8u}) {
     const MatrixXd A = random_hurwitz(5, seed);  // generic: complex pairs give 2x2 Schur blocks
     std::mt19937 rng(seed + 20);
@@ -88,12 +114,16 @@ TEST(LyapunovOperator, SchurMethodMatchesBartelsStewartFixedAndDynamic) {
     Eigen::Matrix<double, 5, 5> Tf;
     Lf.solve(Eigen::Matrix<double, 5, 5>(W), Tf);
     const MatrixXd Td = Ld.solve(W);
+    const double inv = thetad::test::lyapunov_conditioning(A).inverse_norm;
     for (const MatrixXd& T : {MatrixXd(Tf), Td}) {
-      EXPECT_LE((T * A + A.transpose() * T - W).norm(), 1e-11 * W.norm());
-      EXPECT_LE((T - bs).norm(), 1e-11 * bs.norm());
+      // the Schur method is Bartels-Stewart with a stored Schur form: the same bounds
+      const double rb = bs_residual_bound(A, T, W);
+      EXPECT_TRUE(res.add((T * A + A.transpose() * T - W).norm(), rb));
+      EXPECT_TRUE(fwd.add((T - bs).norm(), inv * (rb + bs_residual_bound(A, bs, W))));
       EXPECT_EQ((T - T.transpose()).norm(), 0.0);
     }
   }
+  std::cout << res.summary() << "\n" << fwd.summary() << "\n";
 }
 
 TEST(ThetaD, SchurLyapunovMethodGivesTheSameControlAsTheDenseInverse) {
@@ -103,6 +133,10 @@ TEST(ThetaD, SchurLyapunovMethodGivesTheSameControlAsTheDenseInverse) {
   auto ds = dd;
   ds.lyapunov.method = thetad::LyapunovMethod::Schur;
   ThetaDController<Model> cd(model, dd), cs(model, ds);
+  EXPECT_EQ((cd.T0() - cs.T0()).norm(), 0.0);  // same synthesis; only the online solves differ
+  const auto norms = thetad::test::lyapunov_inverse_norms(cd.lyapunov_operator());
+  const MatrixXd Rinv = MatrixXd(dd.R).inverse();
+  tol::RatioTracker rp("Schur vs dense-inverse P"), ru("Schur vs dense-inverse u");
   std::mt19937 rng(14);
   for (int trial = 0; trial < 10; ++trial) {
     const Model::StateVector x = 0.1 * Model::StateVector(thetad::test::random_matrix(6, 1, rng));
@@ -112,9 +146,19 @@ TEST(ThetaD, SchurLyapunovMethodGivesTheSameControlAsTheDenseInverse) {
     ASSERT_EQ(cs.control(x, 1.0, us), ControlStatus::Ok);
     ASSERT_EQ(cd.gain(x, 1.0, Pd), ControlStatus::Ok);
     ASSERT_EQ(cs.gain(x, 1.0, Ps), ControlStatus::Ok);
-    EXPECT_LE((us - ud).norm(), 1e-10 * ud.norm());
-    EXPECT_LE((Ps - Pd).norm(), 1e-10 * Pd.norm());
+    // per-draw bound of series_rounding.hpp with the Schur method as the second path
+    Model::StateMatrix F;
+    Model::InputMatrix B;
+    model.F(x, 1.0, F);
+    model.B(x, 1.0, B);
+    const auto b = thetad::test::series_difference_bound(cd, norms, F, B, x, 1.0, thetad::LyapunovMethod::Schur);
+    EXPECT_TRUE(rp.add((Ps - Pd).norm(), b.P)) << (Ps - Pd).norm() << " > " << b.P;
+    // u = -R^-1 B^T lambda: |R^-1||B|^T times the entrywise lambda bound + 2 gamma(n + m) magnitudes
+    const MatrixXd RB = Rinv.cwiseAbs() * MatrixXd(B).cwiseAbs().transpose();
+    const double bu = (RB * b.lambda_entry).norm() + 2.0 * tol::gamma(8) * (RB * b.abs_lambda).norm();
+    EXPECT_TRUE(ru.add((us - ud).norm(), bu)) << (us - ud).norm() << " > " << bu;
   }
+  std::cout << rp.summary() << "\n" << ru.summary() << "\n";
   // With the Schur method the vech sub-blocks do not exist; only the G0 support is used.
   using Block = thetad::test::BlockSdcModel<6, 2>;
   const Block bm(15);
@@ -130,7 +174,15 @@ TEST(ThetaD, SchurLyapunovMethodGivesTheSameControlAsTheDenseInverse) {
   Block::StateMatrix Pb, Pg;
   ASSERT_EQ(cb.gain(x, 0.0, Pb), ControlStatus::Ok);
   ASSERT_EQ(cg.gain(x, 0.0, Pg), ControlStatus::Ok);
-  EXPECT_LE((Pb - Pg).norm(), 1e-10 * Pg.norm());
+  Block::StateMatrix Fb;
+  Block::InputMatrix Bb;
+  bm.F(x, 0.0, Fb);
+  bm.B(x, 0.0, Bb);
+  const auto bb = thetad::test::series_difference_bound(cg, thetad::test::lyapunov_inverse_norms(cg.lyapunov_operator()),
+                                                        Fb, Bb, x, 0.0, thetad::LyapunovMethod::Schur);
+  tol::RatioTracker rb("Schur + G0 support vs general dense P");
+  EXPECT_TRUE(rb.add((Pb - Pg).norm(), bb.P)) << (Pb - Pg).norm() << " > " << bb.P;
+  std::cout << rb.summary() << "\n";
 }
 
 TEST(LyapunovOperator, ConditionNumberOfDiagonalAclIsTheRatioOfEigenvalueSums) {
@@ -138,9 +190,13 @@ TEST(LyapunovOperator, ConditionNumberOfDiagonalAclIsTheRatioOfEigenvalueSums) {
   const LyapunovOperator<3> L{Eigen::Matrix3d(d.asDiagonal())};
   // L(E_kl) = (d_k + d_l) E_kl: L_h is diagonal with entries d_k + d_l, so
   // cond_1 = max |d_k + d_l| / min |d_k + d_l| = 14 / 0.2.
-  EXPECT_NEAR(L.condition_number(), 14.0 / 0.2, 1e-10 * 70.0);
-  EXPECT_NEAR(L.min_eigenvalue_sum(), 0.2, 1e-14);
-  EXPECT_NEAR(L.max_eigenvalue_sum(), 14.0, 1e-13);
+  // L_h is exactly diagonal (its entries d_k + d_l are exact sums here); its inverse,
+  // the two norms and their product: k = 4 roundings of 70.
+  EXPECT_NEAR(L.condition_number(), 14.0 / 0.2, tol::bound(4, 70.0));
+  // eigenvalues of a diagonal matrix are its entries (the QR iteration does nothing), the
+  // modulus of a sum: k = 2 roundings.
+  EXPECT_NEAR(L.min_eigenvalue_sum(), 0.2, tol::bound(2, 0.2));
+  EXPECT_NEAR(L.max_eigenvalue_sum(), 14.0, tol::bound(2, 14.0));
   EXPECT_EQ(L.size(), 3);
 }
 
@@ -162,13 +218,24 @@ TEST(LyapunovOperator, ConditionNumberIsTheOneNormConditionOfTheOperatorMatrix) 
     const MatrixXd inv = Eigen::FullPivLU<MatrixXd>(lh).inverse();
     const double cond1 = lh.cwiseAbs().colwise().sum().maxCoeff() * inv.cwiseAbs().colwise().sum().maxCoeff();
     const LyapunovOperator<> L(A);
-    EXPECT_NEAR(L.condition_number(), cond1, 1e-10 * cond1);
-    EXPECT_LE((L.inverse_matrix() - inv).norm(), 1e-12 * inv.norm());
-    // cond_2 / nv <= cond_1 <= nv cond_2
+    // Two LU inverses (partial / full pivoting), each with forward error
+    // ||X^ - X||_1 = ||X (L_h X^ - I)||_1 <= ||X||_1 1.5 nv eps cond_1 (column solves,
+    // growth factor O(1)); both: relative k = 3 nv cond_1. cond_1 then differs by at most
+    // ||L_h||_1 times the 1-norm difference of the inverses.
+    const double rel_inv = tol::bound(3.0 * nv * cond1, 1.0);
+    EXPECT_NEAR(L.condition_number(), cond1, rel_inv * cond1);
+    // in Frobenius norm: ||.||_F <= sqrt(nv) ||.||_1 and ||X||_1 <= sqrt(nv) ||X||_F
+    const double inv_diff = (L.inverse_matrix() - inv).norm();
+    EXPECT_LE(inv_diff, nv * rel_inv * inv.norm());
+    std::cout << "inverse vs FullPivLU: diff / bound = " << tol::fmt(inv_diff / (nv * rel_inv * inv.norm()))
+              << ", cond_1 = " << tol::fmt(cond1) << "\n";
+    // cond_2 / nv <= cond_1 <= nv cond_2, up to the rounding of both computed values
+    // (relative rel_inv for cond_1, nv eps cond_2 for the SVD's sigma_min)
     const Eigen::VectorXd sv = Eigen::JacobiSVD<MatrixXd>(lh).singularValues();
     const double cond2 = sv(0) / sv(nv - 1);
-    EXPECT_LE(L.condition_number(), nv * cond2 * (1 + 1e-12));
-    EXPECT_GE(L.condition_number(), cond2 / nv * (1 - 1e-12));
+    const double slack = rel_inv + tol::bound(nv, cond2);
+    EXPECT_LE(L.condition_number(), nv * cond2 * (1 + slack));
+    EXPECT_GE(L.condition_number(), cond2 / nv * (1 - slack));
   }
 }
 
@@ -260,7 +327,10 @@ TEST(ThetaD, ZeroTermsIsTheFixedGainLqr) {
   Eigen::Vector3d u;
   ASSERT_EQ(c.control(x, 5.0, u), ControlStatus::Ok);
   const Eigen::Vector3d expect = -I * p.g_omega * (c.T0() * x).segment<3>(3);  // u = -I G_w (T0 x)_w
-  EXPECT_LE((u - expect).norm(), 1e-12 * expect.norm());
+  // rounding only: T0 x (n = 9 terms) then two 3x3 products, in both: k = 9 + 3 + 3
+  // roundings (eps = 2u) of | |I||G_w| (|T0||x|)_w |.
+  const Eigen::Vector3d mag = I.cwiseAbs() * p.g_omega.cwiseAbs() * (c.T0().cwiseAbs() * x.cwiseAbs()).segment<3>(3);
+  EXPECT_LE((u - expect).norm(), tol::bound(9 + 3 + 3, mag.norm()));
   RlvAttitudeModel::StateMatrix P;
   ASSERT_EQ(c.gain(x, 5.0, P), ControlStatus::Ok);
   EXPECT_EQ(P, c.T0());
@@ -279,7 +349,7 @@ TEST(ThetaD, EpsilonVanishesAtLaunchSoOnlyT0Acts) {
   EXPECT_DOUBLE_EQ(c.epsilon(1, 0.0), 0.0);
   EXPECT_DOUBLE_EQ(c.epsilon(2, 100.0), 1.0 - std::exp(-1.0));
   ASSERT_EQ(c.gain(x, 100.0, P), ControlStatus::Ok);
-  EXPECT_GT((P - c.T0()).norm(), 1e-3 * c.T0().norm());
+  EXPECT_GT((P - c.T0()).norm(), 1e-3 * c.T0().norm());  // not a tolerance: the terms act
 }
 
 TEST(ThetaD, NonFiniteInputReportsStatusWithZeroTorque) {

@@ -14,6 +14,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <iostream>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -21,8 +22,11 @@
 #include <string>
 #include <vector>
 
+#include "lyapunov_condition.hpp"
+#include "series_rounding.hpp"
 #include "test_models.hpp"
 #include "theta_d_instances.hpp"
+#include "tolerance.hpp"
 #include "thetad/lyapunov.hpp"
 #include "thetad/reference/sdre.hpp"
 #include "thetad/rlv_model.hpp"
@@ -34,6 +38,7 @@ using thetad::ControlStatus;
 using thetad::RlvAttitudeModel;
 using thetad::ThetaDController;
 using Eigen::MatrixXd;
+namespace tol = thetad::test::tol;
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
@@ -55,27 +60,60 @@ MatrixXd reference_rhs(int i, const std::vector<MatrixXd>& T, const MatrixXd& At
   return W;
 }
 
-// Checks every T_i of the last call against L(T_i) = eps_i W_i; returns the worst
-// relative residual and the worst relative difference to an independent Bartels-Stewart
-// solve (thetad::solve_lyapunov).
+// Bounds for one term T_i = L^-1(eps_i W_i) of the last call (Eqs. 12-14, 19-20),
+// against the test's own W_i (reference_rhs) and an independent Bartels-Stewart solve.
+//  * residual ||T_i Acl + Acl^T T_i - eps_i W_i||_F. The controller forms vech(T_i) =
+//    X vech(eps_i W_i) with X the LU-computed inverse of L_h (lyapunov_operator.hpp):
+//    column-by-column solves give ||L_h X - I||_1 <= gamma(3 nv) || |L^||U^| ||_1 ||X||_1
+//    ~ 1.5 nv eps cond_1(L_h) (growth factor O(1) with partial pivoting), and the
+//    product adds gamma(nv) ||L_h||_1 ||X||_1: ||L_h t - w||_1 <= 2 nv eps cond_1 ||w||_1,
+//    and ||w||_1 <= sqrt(nv) ||w||_2 <= sqrt(nv) ||W||_F, ||R||_F <= sqrt 2 ||vech R||_1.
+//    Plus the rounding of the controller's and the test's W_i (each (2n + 3i) u
+//    || |S_i| ||_F, S_i the magnitudes of the products in W_i; series_rounding.hpp) and of
+//    this residual itself ((n + 2) u (2 || |T_i||Acl| ||_F + ||eps_i W_i||_F)).
+//  * ||T_i - T_bs||_F <= ||L^-1|| (residual of ours + residual of Bartels-Stewart,
+//    10 n eps ||Acl||_F ||T||_F as measured in lyapunov_spec.cpp), ||L^-1|| exact
+//    (lyapunov_condition.hpp).
+// Each comparison adds diff / bound to the trackers.
+struct TermTrackers {
+  tol::RatioTracker res{"T_i Lyapunov residual"}, bs{"T_i vs Bartels-Stewart"};
+};
+
 template <class Controller>
-std::pair<double, double> check_terms(const Controller& c, double t, const MatrixXd& At, const MatrixXd& M1,
-                                      const MatrixXd& M2) {
+void check_terms(const Controller& c, double t, const MatrixXd& At, const MatrixXd& M1, const MatrixXd& M2,
+                 TermTrackers& track) {
   const MatrixXd acl = c.closed_loop_matrix();
   const MatrixXd G0 = c.G0();
-  std::vector<MatrixXd> T;
-  for (int i = 0; i <= c.terms(); ++i) T.emplace_back(c.T(i));
-  double worst_res = 0.0, worst_bs = 0.0;
-  for (int i = 1; i <= c.terms(); ++i) {
-    const MatrixXd rhs = c.epsilon(i, t) * reference_rhs(i, T, At, M1, M2, G0);
-    const MatrixXd& Ti = T[static_cast<std::size_t>(i)];
-    const double res = (Ti * acl + acl.transpose() * Ti - rhs).norm() / rhs.norm();
-    const MatrixXd bs = thetad::solve_lyapunov(acl, MatrixXd(0.5 * (rhs + rhs.transpose())));
-    worst_res = std::max(worst_res, res);
-    worst_bs = std::max(worst_bs, (Ti - bs).norm() / bs.norm());
-    EXPECT_LE((Ti - Ti.transpose()).norm(), 1e-14 * Ti.norm()) << "T_" << i << " not symmetric";
+  const Eigen::Index n = acl.rows();
+  const double nv = static_cast<double>(n * (n + 1) / 2);
+  const double cond1 = c.lyapunov_operator().condition_number();
+  const double inv_norm = thetad::test::lyapunov_conditioning(acl).inverse_norm;
+  std::vector<MatrixXd> T, absT;
+  for (int i = 0; i <= c.terms(); ++i) {
+    T.emplace_back(c.T(i));
+    absT.push_back(T.back().cwiseAbs());
   }
-  return {worst_res, worst_bs};
+  for (int i = 1; i <= c.terms(); ++i) {
+    const double eps_i = c.epsilon(i, t);
+    const MatrixXd rhs = eps_i * reference_rhs(i, T, At, M1, M2, G0);
+    const MatrixXd S = std::abs(eps_i) * reference_rhs(i, absT, -At.cwiseAbs(), M1.cwiseAbs(), M2.cwiseAbs(),
+                                                      G0.cwiseAbs());
+    const MatrixXd& Ti = T[static_cast<std::size_t>(i)];
+    const double res = (Ti * acl + acl.transpose() * Ti - rhs).norm();
+    const double res_bound = std::sqrt(2.0 * nv) * 2.0 * nv * tol::kEps * cond1 * rhs.norm() +
+                             2.0 * (2.0 * n + 3.0 * i) * tol::kUnitRoundoff * S.norm() +
+                             (n + 2.0) * tol::kUnitRoundoff * (2.0 * (absT[static_cast<std::size_t>(i)] * acl.cwiseAbs()).norm() + rhs.norm());
+    EXPECT_TRUE(track.res.add(res, res_bound)) << "T_" << i << ": residual " << res << " > " << res_bound;
+    const MatrixXd bs = thetad::solve_lyapunov(acl, MatrixXd(0.5 * (rhs + rhs.transpose())));
+    const double bs_bound = inv_norm * (res_bound + 10.0 * n * tol::kEps * acl.norm() * bs.norm());
+    EXPECT_TRUE(track.bs.add((Ti - bs).norm(), bs_bound)) << "T_" << i << ": ||T - T_bs|| " << (Ti - bs).norm() << " > " << bs_bound;
+    EXPECT_EQ((Ti - Ti.transpose()).norm(), 0.0) << "T_" << i << " not symmetric (mirrored by construction)";
+  }
+}
+
+void report(const tol::RatioTracker& r) {
+  std::cout << r.summary() << "\n";
+  EXPECT_LE(r.worst(), 1.0) << r.summary();
 }
 
 thetad::RlvDesignParameters series_params(int terms) {
@@ -109,7 +147,7 @@ TEST(ThetaD, RlvCorrectionTermsSatisfyTheirLyapunovEquationsAtRandomStates) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<double> th(60.0 * kDeg, 88.0 * kDeg), small(-0.2, 0.2), rate(-0.05, 0.05),
       time(0.0, 200.0);
-  double worst_res = 0.0, worst_bs = 0.0;
+  TermTrackers track;
   for (int trial = 0; trial < 20; ++trial) {
     c.model().set_inertia(x33_like_inertia());
     c.model().set_sensed_attitude(Eigen::Vector3d(small(rng), th(rng), small(rng)));
@@ -123,12 +161,10 @@ TEST(ThetaD, RlvCorrectionTermsSatisfyTheirLyapunovEquationsAtRandomStates) {
     c.model().F(x, t, F);
     const MatrixXd At = F - c.design().A0;
     const MatrixXd Z = MatrixXd::Zero(9, 9);
-    const auto [res, bs] = check_terms(c, t, At, Z, Z);
-    worst_res = std::max(worst_res, res);
-    worst_bs = std::max(worst_bs, bs);
+    check_terms(c, t, At, Z, Z, track);
   }
-  EXPECT_LE(worst_res, 1e-10);
-  EXPECT_LE(worst_bs, 1e-9);
+  report(track.res);
+  report(track.bs);
 }
 
 template <int N, int M>
@@ -142,7 +178,8 @@ void expect_affine_terms_satisfy_lyapunov(unsigned seed) {
   std::mt19937 rng(seed + 2);
   std::uniform_real_distribution<double> u(-0.1, 0.1);
   const MatrixXd Rinv = design.R.inverse();
-  double worst_res = 0.0, worst_bs = 0.0;
+  TermTrackers track;
+  tol::RatioTracker track_u("u vs -R^-1 B^T P x");
   for (int trial = 0; trial < 20; ++trial) {
     typename Model::StateVector x(6);
     for (int k = 0; k < 6; ++k) x(k) = u(rng);
@@ -158,17 +195,23 @@ void expect_affine_terms_satisfy_lyapunov(unsigned seed) {
     const MatrixXd g0 = design.g0;
     const MatrixXd M1 = g0 * Rinv * gt.transpose() + gt * Rinv * g0.transpose();
     const MatrixXd M2 = gt * Rinv * gt.transpose();
-    const auto [res, bs] = check_terms(c, t, At, M1, M2);
-    worst_res = std::max(worst_res, res);
-    worst_bs = std::max(worst_bs, bs);
-    // u = -R^-1 B(x)^T P x
+    check_terms(c, t, At, M1, M2, track);
+    // u = -R^-1 B(x)^T P x (Eq. 15) from the same T_i: control() sums lambda = sum T_i x,
+    // the check forms P x; rounding only. Per entry at most n + K (lambda or P x), n
+    // (B^T lambda) and m (R^-1 v) terms, in both: k = n + K + n + m roundings (eps = 2u)
+    // of the magnitude | |R^-1| |B|^T sum |T_i| |x| |.
     typename Model::InputVector uu(2);
     ASSERT_EQ(c.control(x, t, uu), ControlStatus::Ok);
     const Eigen::VectorXd expect = -Rinv * B.transpose() * P * x;
-    EXPECT_LE((uu - expect).norm(), 1e-12 * expect.norm());
+    MatrixXd sum_abs = MatrixXd::Zero(6, 6);
+    for (int i = 0; i <= c.terms(); ++i) sum_abs += MatrixXd(c.T(i)).cwiseAbs();
+    const double mag = (Rinv.cwiseAbs() * MatrixXd(B).cwiseAbs().transpose() * sum_abs * Eigen::VectorXd(x).cwiseAbs()).norm();
+    const double bound_u = tol::bound(6 + c.terms() + 6 + 2, mag);
+    EXPECT_TRUE(track_u.add((uu - expect).norm(), bound_u)) << (uu - expect).norm() << " > " << bound_u;
   }
-  EXPECT_LE(worst_res, 1e-10);
-  EXPECT_LE(worst_bs, 1e-9);
+  report(track.res);
+  report(track.bs);
+  report(track_u);
 }
 
 TEST(ThetaD, StateDependentBCorrectionTermsSatisfyTheirLyapunovEquationsFixedSize) {
@@ -194,7 +237,33 @@ TEST(ThetaD, DynamicAndFixedSizePathsAgree) {
   Eigen::MatrixXd Pd(6, 6);
   ASSERT_EQ(cf.gain(x, 1.0, Pf), ControlStatus::Ok);
   ASSERT_EQ(cd.gain(Eigen::VectorXd(x), 1.0, Pd), ControlStatus::Ok);
-  EXPECT_LE((Pf - Pd).norm(), 1e-12 * Pf.norm());
+  // T0: both are the Newton-Kleinman-refined CARE solution (fixed- and dynamic-size code
+  // paths through LAPACK), each within ||L^-1|| times the last Bartels-Stewart residual
+  // 10 n eps (2 ||Acl|| ||T0|| + ||Q + T0 G0 T0||) of the exact one (Higham 16.2; k = 10 n
+  // as in lyapunov_spec.cpp).
+  const MatrixXd acl = cd.closed_loop_matrix(), G0 = cd.G0(), T0 = cd.T0();
+  const double ell = thetad::test::lyapunov_conditioning(acl).inverse_norm;
+  const double dT0 = (MatrixXd(cf.T0()) - T0).norm();
+  const double t0_bound =
+      2.0 * ell * tol::bound(10 * 6, 2.0 * acl.norm() * T0.norm() + (MatrixXd(dd.Q) + T0 * G0 * T0).norm());
+  EXPECT_LE(dT0, t0_bound);
+  // P: the T0 difference carried through the series plus the two evaluations' rounding.
+  // To first order T_i is homogeneous of degree 1 in T0's scale and depends on T0 through
+  // L (Acl = A0 - G0 T0): ||dT_i|| <= i ||T_i|| (1 / ||T0|| + 2 ||L^-1|| ||G0||) ||dT0||
+  // (an estimate of the sensitivity, not a rigorous bound); the rounding part is the
+  // per-draw series bound of series_rounding.hpp.
+  double sens = 1.0;
+  for (int i = 1; i <= cd.terms(); ++i) sens += i * MatrixXd(cd.T(i)).norm() * (1.0 / T0.norm() + 2.0 * ell * G0.norm());
+  Dyn::StateMatrix F(6, 6);
+  Dyn::InputMatrix B(6, 2);
+  md.F(Eigen::VectorXd(x), 1.0, F);
+  md.B(Eigen::VectorXd(x), 1.0, B);
+  const auto b = thetad::test::series_difference_bound(cd, thetad::test::lyapunov_inverse_norms(cd.lyapunov_operator()), F,
+                                                       B, Eigen::VectorXd(x), 1.0);
+  const double p_bound = dT0 * sens + b.P;
+  EXPECT_LE((MatrixXd(Pf) - Pd).norm(), p_bound);
+  std::cout << "fixed vs dynamic: ||dT0|| / bound = " << tol::fmt(dT0 / t0_bound)
+            << ", ||dP|| / bound = " << tol::fmt((MatrixXd(Pf) - Pd).norm() / p_bound) << "\n";
 }
 
 // Two Newton-Kleinman steps on a stabilizing CARE solution X of F^T X + X F - X G X + Q = 0
