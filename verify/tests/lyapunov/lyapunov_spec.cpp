@@ -3,9 +3,11 @@
 #include <catch2/catch.hpp>
 
 #include <eigen_matchers.hpp>
+#include <lyapunov_condition.hpp>
 #include <slicot_oracle.hpp>
 #include <thetad/lyapunov.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -51,16 +53,24 @@ TEST_CASE("Lyapunov on seeded random matrices n=1..30: residual within 10 n eps 
         const MatrixXd Wn = -(C.transpose() * C) - MatrixXd::Identity(n, n);
         const MatrixXd P = thetad::solve_lyapunov(A, Wn);
         CHECK_THAT(P, SolvesLyapunov(A, Wn, Bound(A, P, Wn)));
-        CHECK_THAT(P, IsSymmetricPsd(1e-12));
+        // T is symmetrized by construction (asymmetry 0); the eigenvalue check allows the
+        // symmetric eigensolver's backward error, k n eps ||P|| (k = 2, Demmel-Kahan QR).
+        CHECK_THAT(P, IsSymmetricPsd(2.0 * n * kEps));
         CHECK(Eigen::SelfAdjointEigenSolver<MatrixXd>(P).eigenvalues().minCoeff() > 0.0);
       }
     }
   }
 }
 
-TEST_CASE("Lyapunov agrees with SLICOT SB03MD to 1e-10 on well-conditioned random matrices",
+// Agreement bound: each solver is backward stable to ~ n eps ||A|| ||T|| in the residual
+// (see Bound), so each lies within ||L^-1|| times its residual of the exact T:
+//   ||T - T_slicot||_F <= 2 k n eps ||L^-1|| (2 ||A||_F ||T||_F),   k = 10 as in Bound,
+// with ||L^-1|| of L(T) = T A + A^T T on symmetric matrices computed exactly per draw
+// (lyapunov_condition.hpp): a draw with a smaller sep(A, -A^T) gets a looser bound.
+TEST_CASE("Lyapunov agrees with SLICOT SB03MD within the residual bound times ||L^-1||",
           "[lyapunov][oracle]") {
   std::mt19937_64 rng(11);
+  double worst = 0.0;  // diff / bound
   for (int n = 1; n <= 30; ++n) {
     for (int rep = 0; rep < 3; ++rep) {
       INFO("n = " << n << ", rep = " << rep);
@@ -71,9 +81,14 @@ TEST_CASE("Lyapunov agrees with SLICOT SB03MD to 1e-10 on well-conditioned rando
       const MatrixXd T = thetad::solve_lyapunov(A, W);
       const auto slicot = thetad::oracle::sb03md_lyapunov(A, W);
       REQUIRE(slicot.info == 0);
-      CHECK_THAT(T, IsApprox(slicot.X, 1e-10));
+      const double inv = lyapunov_conditioning(A).inverse_norm;
+      const double rel = 2.0 * 10.0 * n * kEps * inv * 2.0 * A.norm() * T.norm() / slicot.X.norm();
+      CHECK_THAT(T, IsApprox(slicot.X, rel));
+      worst = std::max(worst, (T - slicot.X).norm() / slicot.X.norm() / rel);
     }
   }
+  WARN("worst ||T - T_slicot|| / bound = " << worst);
+  CHECK(worst <= 1.0);
 }
 
 }  // namespace

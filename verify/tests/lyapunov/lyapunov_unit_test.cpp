@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <thetad/lyapunov.hpp>
+#include <tolerance.hpp>
 
 #include <Eigen/Eigenvalues>
 
@@ -18,6 +19,7 @@ using Eigen::MatrixXd;
 using ::testing::HasSubstr;
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
+namespace tol = thetad::test::tol;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 template <typename F>
@@ -46,7 +48,9 @@ TEST(Lyapunov, DiagonalAGivesEntrywiseQuotients) {
   const MatrixXd T = thetad::solve_lyapunov(MatrixXd(a.asDiagonal()), W);
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
-      EXPECT_NEAR(T(i, j), W(i, j) / (a(i) + a(j)), 1e-14 * std::abs(W(i, j) / (a(i) + a(j))));
+      // k = 4: the sum a_i + a_j, the quotient, the Schur back-transformation (exact for a
+      // diagonal A up to one rounding) and the final symmetrization, one rounding each.
+      EXPECT_NEAR(T(i, j), W(i, j) / (a(i) + a(j)), tol::bound(4, std::abs(W(i, j) / (a(i) + a(j)))));
 }
 
 TEST(Lyapunov, SignConventionIsTATransposedPlusATransposeT) {
@@ -55,8 +59,11 @@ TEST(Lyapunov, SignConventionIsTATransposedPlusATransposeT) {
   const MatrixXd A{{-1, 5, 0}, {-2, -1, 1}, {0, 0, -3}};
   const MatrixXd W{{-2, 1, 0}, {1, -4, 1}, {0, 1, -6}};
   const MatrixXd T = thetad::solve_lyapunov(A, W);
-  EXPECT_LE((T * A + A.transpose() * T - W).norm(), 100 * kEps * (A.norm() * T.norm()));
-  EXPECT_GT((A * T + T * A.transpose() - W).norm(), 1e-3);
+  // Bartels-Stewart residual <= c n eps ||A|| ||T|| (Higham 16.2); c = 10 as measured in
+  // lyapunov_spec.cpp (worst 0.86 n eps kappa over n = 1..30), n = 3.
+  EXPECT_LE((T * A + A.transpose() * T - W).norm(), tol::bound(10 * 3, A.norm() * T.norm()));
+  // Not a tolerance: the other sign convention misses W by O(||W||).
+  EXPECT_GT((A * T + T * A.transpose() - W).norm(), 1e-3 * W.norm());
   EXPECT_LE((T - T.transpose()).norm(), 0.0);  // exactly symmetric by construction
   // A Hurwitz and W < 0  =>  T > 0 (Lyapunov's theorem).
   EXPECT_GT(Eigen::SelfAdjointEigenSolver<MatrixXd>(T).eigenvalues().minCoeff(), 0.0);
@@ -66,7 +73,7 @@ TEST(Lyapunov, FixedSizeInputReturnsFixedSizeResult) {
   const Eigen::Matrix2d A{{-1, 2}, {0, -3}}, W{{-1, 0}, {0, -1}};
   const auto T = thetad::solve_lyapunov(A, W);
   static_assert(std::is_same_v<std::decay_t<decltype(T)>, Eigen::Matrix2d>);
-  EXPECT_LE((T * A + A.transpose() * T - W).norm(), 20 * kEps);
+  EXPECT_LE((T * A + A.transpose() * T - W).norm(), tol::bound(10 * 2, A.norm() * T.norm()));  // as above, n = 2
 }
 
 TEST(Lyapunov, RejectsNonSquareEmptyAndMismatchedInput) {
@@ -126,9 +133,10 @@ TEST(Lyapunov, NonHurwitzButNonsingularOperatorIsSolved) {
   // Eigenvalues 1 and 2: no pair sums to 0, so T exists (T = W / (a_i + a_j)).
   const MatrixXd A{{1, 0}, {0, 2}}, W{{2, 3}, {3, 8}};
   const MatrixXd T = thetad::solve_lyapunov(A, W);
-  EXPECT_NEAR(T(0, 0), 1.0, 1e-15);
-  EXPECT_NEAR(T(0, 1), 1.0, 1e-15);
-  EXPECT_NEAR(T(1, 1), 2.0, 1e-15);
+  // T_ij = W_ij / (a_i + a_j) = 1, 1, 2; k = 4 roundings as for the diagonal case above
+  EXPECT_NEAR(T(0, 0), 1.0, tol::bound(4, 1.0));
+  EXPECT_NEAR(T(0, 1), 1.0, tol::bound(4, 1.0));
+  EXPECT_NEAR(T(1, 1), 2.0, tol::bound(4, 2.0));
 }
 
 TEST(LyapunovOptions, BadTolerancesAreRejectedByName) {

@@ -2,6 +2,7 @@
 #include <thetad/reference/pid.hpp>
 
 #include "alloc_counter.hpp"
+#include "tolerance.hpp"
 
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
@@ -12,6 +13,7 @@
 
 namespace {
 
+namespace tol = thetad::test::tol;
 using thetad::reference::GainScheduledPid;
 using thetad::reference::PidGainTable;
 using thetad::reference::PidSettings;
@@ -67,13 +69,16 @@ TEST(Pid, ControlIsMinusTheSumOfProportionalIntegralAndDerivativeTerms) {
   const Eigen::Vector3d e(0.1, -0.2, 0.3), w(0.01, 0.02, -0.03);
   Eigen::Vector3d u;
   ASSERT_EQ(pid.control(e, w, 0.0, u), PidStatus::Ok);
-  // integral after one step: dt * e
-  EXPECT_NEAR(u[0], -(10 * 0.1 + 1 * 0.01 + 5 * 0.01), 1e-12);
-  EXPECT_NEAR(u[1], -(20 * -0.2 + 2 * -0.02 + 6 * 0.02), 1e-12);
-  EXPECT_NEAR(u[2], -(30 * 0.3 + 3 * 0.03 + 7 * -0.03), 1e-12);
+  // integral after one step: dt * e. Each side is 3 products and 2 sums of the terms
+  // (plus dt * e and the gain-table lookup: 2 more): 7 roundings of the sum of the terms'
+  // magnitudes on each side -> k = 7 (eps = 2u covers both sides).
+  const auto pid_tol = [](double a, double b, double c) { return tol::bound(7, std::abs(a) + std::abs(b) + std::abs(c)); };
+  EXPECT_NEAR(u[0], -(10 * 0.1 + 1 * 0.01 + 5 * 0.01), pid_tol(10 * 0.1, 1 * 0.01, 5 * 0.01));
+  EXPECT_NEAR(u[1], -(20 * -0.2 + 2 * -0.02 + 6 * 0.02), pid_tol(20 * 0.2, 2 * 0.02, 6 * 0.02));
+  EXPECT_NEAR(u[2], -(30 * 0.3 + 3 * 0.03 + 7 * -0.03), pid_tol(30 * 0.3, 3 * 0.03, 7 * 0.03));
   ASSERT_EQ(pid.control(e, w, 0.0, u), PidStatus::Ok);
-  EXPECT_NEAR(pid.integral()[0], 0.02, 1e-15);
-  EXPECT_NEAR(u[0], -(10 * 0.1 + 1 * 0.02 + 5 * 0.01), 1e-12);
+  EXPECT_NEAR(pid.integral()[0], 0.02, tol::bound(3, 0.02));  // two products dt e, one sum
+  EXPECT_NEAR(u[0], -(10 * 0.1 + 1 * 0.02 + 5 * 0.01), pid_tol(10 * 0.1, 1 * 0.02, 5 * 0.01));
 }
 
 TEST(Pid, IntegratorIsClampedAtItsLimit) {
@@ -144,6 +149,9 @@ TEST(Pid, PolePlacementGainsRejectAConstantDisturbanceOnADoubleIntegrator) {
     e += s.dt * w;
     peak = std::max(peak, e.cwiseAbs().maxCoeff());
   }
+  // Not rounding tolerances: the disturbance moves the vehicle by O(d / (I wn^2)) ~ 4e-2
+  // rad (clearly above 1e-3), and after 40 s the slowest closed-loop pole (p = 0.5/s) has
+  // decayed by e^-20 ~ 2e-9, so the offset left is far below 1e-3 of the peak.
   EXPECT_GT(peak, 1e-3);                          // the disturbance did move the vehicle
   EXPECT_LT(e.cwiseAbs().maxCoeff(), 1e-3 * peak);  // and the integral removed the offset
 }

@@ -1,11 +1,13 @@
 // verify/tests/support/eigen_matchers.hpp -- reusable Catch2 v2 matchers for Eigen
 // matrices (namespace thetad::test). Use with REQUIRE_THAT / CHECK_THAT:
 //
-//   CHECK_THAT(X, IsApprox(X_exact, 1e-12));
-//   CHECK_THAT(X, IsSymmetricPsd(1e-12));
+//   CHECK_THAT(X, IsApprox(X_exact, tol::bound(10 * n, kappa)));   // tolerance.hpp
+//   CHECK_THAT(X, IsSymmetricPsd(tol::bound(2 * n, 1.0)));
 //   CHECK_THAT(A - G * X, IsHurwitz());
-//   CHECK_THAT(X, SolvesCare(A, G, Q, 1e-12));
+//   CHECK_THAT(X, SolvesCare(A, G, Q, tol::bound(10 * n, 1.0 / rcond)));
 //
+// The matchers hold no tolerance of their own: the caller derives it from the numbers
+// compared (k eps times norms / condition numbers, tolerance.hpp) and states k.
 // Every matcher takes dynamic Eigen::MatrixXd (fixed-size arguments convert implicitly),
 // computes its numbers in match() and reports them in describe(), so a failure message
 // always shows the measured quantity next to the tolerance (norms, worst entry, smallest
@@ -63,6 +65,7 @@ class IsApproxMatcher : public Catch::MatcherBase<Eigen::MatrixXd> {
     if (actual.size() > 0) (actual - expected_).cwiseAbs().maxCoeff(&i, &j);
     std::ostringstream os;
     os << "||actual - expected||_F / ||expected||_F = " << detail::fmt(rel)
+       << (rel_tol_ > 0.0 ? " = " + detail::fmt(rel / rel_tol_) + " x tolerance" : std::string())
        << " (||actual||_F = " << detail::fmt(actual.norm())
        << ", ||expected||_F = " << detail::fmt(enorm) << ")";
     if (actual.size() > 0)
