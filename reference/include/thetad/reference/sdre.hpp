@@ -11,6 +11,12 @@
 //
 // It takes the same ThetaDDesign as the theta-D controller and uses only Q, R (ConstantR)
 // or the model's G (ScheduledG), and the CARE options; A0, g0, K, k, a are ignored.
+// The per-call solve takes the design's CARE options with refinement_steps = 0
+// (online_care_options): balancing alone gives the RLV ascent's SDRE solutions to 4e-15
+// relative (worst of 188 ascent samples against a long-double-refined SB02MD solution;
+// the unbalanced Schur solve: 2e-8), and the Newton-Kleinman step the public default adds would cost ~15% more
+// per cycle -- time the comparison with theta-D must not be charged for accuracy it does
+// not need.
 //
 // Outcomes: control()/gain() return a ControlStatus; care_result() holds the last CARE
 // diagnostics (status, relative residual, rcond(U11), closed-loop eigenvalues).
@@ -38,6 +44,12 @@ namespace thetad::reference {
 template <SdcModel Model>
 class SdreController {
  public:
+  /// The CARE options of the per-call solve: `design` with no refinement step (file comment).
+  [[nodiscard]] static CareOptions online_care_options(CareOptions design) noexcept {
+    design.refinement_steps = 0;
+    return design;
+  }
+
   static constexpr int N = Model::kStates;
   static constexpr int M = Model::kInputs;
   using Design = ThetaDDesign<N, M>;
@@ -50,7 +62,7 @@ class SdreController {
   /// @throws std::invalid_argument if design.validate() fails, Q is not n x n, R is not
   ///   m x m (ConstantR), or ScheduledG is requested for a model without G().
   SdreController(const Model& model, const Design& design)
-      : model_(model), design_(design), care_(model.states(), design.care) {
+      : model_(model), design_(design), care_(model.states(), online_care_options(design.care)) {
     design_.validate();
     const Eigen::Index n = model_.states();
     const Eigen::Index m = model_.inputs();
