@@ -8,11 +8,13 @@
 #include <Eigen/Dense>
 
 #include <cmath>
+#include <iostream>
 #include <random>
 
 #include "../theta_d/test_models.hpp"
 #include "thetad/reference/sdre.hpp"
 #include "thetad/rlv_model.hpp"
+#include "tolerance.hpp"
 
 namespace {
 
@@ -20,6 +22,16 @@ using thetad::ControlStatus;
 using thetad::RlvAttitudeModel;
 using thetad::reference::SdreController;
 using Eigen::MatrixXd;
+namespace tol = thetad::test::tol;
+
+// Relative CARE residual of the online Schur solve: <= k n eps / rcond(U11), k = 10
+// (the ordered Schur form is backward stable, X = U21 U11^-1 amplifies its error by
+// ~1 / rcond(U11); k = 10 as measured in verify/tests/care/care_spec.cpp), plus the
+// rounding of this test's own residual evaluation (~3 n-term products: 3 n eps).
+template <class Result>
+double care_residual_bound(const Result& r, double n) {
+  return tol::bound(10.0 * n, 1.0 / r.rcond_u11) + tol::bound(3.0 * n, 1.0);
+}
 
 double care_residual(const MatrixXd& F, const MatrixXd& G, const MatrixXd& Q, const MatrixXd& P) {
   const MatrixXd R = F.transpose() * P + P * F - P * G * P + Q;
@@ -33,6 +45,7 @@ TEST(Sdre, RlvGainSolvesTheStateDependentRiccatiEquationAtRandomStates) {
   std::uniform_real_distribution<double> th(0.2, 1.5), sm(-0.3, 0.3), w(-0.05, 0.05);
   Eigen::Matrix3d I;
   I << 1.2e6, 0, -6e4, 0, 4.8e6, 0, -6e4, 0, 5.3e6;
+  tol::RatioTracker res("SDRE RLV CARE residual"), ru("SDRE RLV u");
   for (int k = 0; k < 20; ++k) {
     s.model().set_inertia(I);
     s.model().set_sensed_attitude(Eigen::Vector3d(sm(rng), th(rng), sm(rng)));
@@ -46,11 +59,16 @@ TEST(Sdre, RlvGainSolvesTheStateDependentRiccatiEquationAtRandomStates) {
     EXPECT_FALSE(s.holding_last_gain());
     s.model().F(x, 1.0, F);
     s.model().G(G);
-    EXPECT_LE(care_residual(F, G, s.design().Q, P), 1e-9);
+    EXPECT_TRUE(res.add(care_residual(F, G, s.design().Q, P), care_residual_bound(s.care_result(), 9)))
+        << "rcond(U11) = " << s.care_result().rcond_u11;
     EXPECT_LT(Eigen::EigenSolver<MatrixXd>(MatrixXd(F - G * P)).eigenvalues().real().maxCoeff(), 0.0);
     const Eigen::Vector3d expect = -I * p.g_omega * (P * x).segment<3>(3);  // u = -R^-1 B^T P x
-    EXPECT_LE((u - expect).norm(), 1e-12 * expect.norm());
+    // the same products in control(): rounding only, P x (9 terms) and two 3x3 products
+    // in each: k = 9 + 3 + 3 (eps = 2u) of the magnitude | |I||G_w| (|P||x|)_w |
+    const double mag = (I.cwiseAbs() * p.g_omega.cwiseAbs() * (P.cwiseAbs() * x.cwiseAbs()).segment<3>(3)).norm();
+    EXPECT_TRUE(ru.add((u - expect).norm(), tol::bound(9 + 3 + 3, mag)));
   }
+  std::cout << res.summary() << "\n" << ru.summary() << "\n";
 }
 
 TEST(Sdre, ScalarCubicGainIsTheAnalyticOptimum) {
@@ -69,8 +87,14 @@ TEST(Sdre, ScalarCubicGainIsTheAnalyticOptimum) {
     M::InputVector u;
     ASSERT_EQ(s.gain(xv, 0.0, P), ControlStatus::Ok);
     ASSERT_EQ(s.control(xv, 0.0, u), ControlStatus::Ok);
-    EXPECT_NEAR(P(0, 0), M::optimal_gain(x), 1e-12 * M::optimal_gain(x));
-    EXPECT_NEAR(u(0), -M::optimal_gain(x) * x, 1e-12 * std::abs(x) * M::optimal_gain(x));
+    // r(p) = 2 a p - p^2 + 1 (a = 1 - x^2) has |r'(p)| = 2 sqrt(a^2 + 1) at the root, so a
+    // relative residual rho (scale 2 |a| p + p^2 + 1) moves p by rho (2 |a| p + p^2 + 1) /
+    // (2 sqrt(a^2 + 1)); plus the test's own p (optimal_gain, cancellation-free: 3 roundings).
+    const double pe = M::optimal_gain(x), a = 1.0 - x * x;
+    const double amp = (2.0 * std::abs(a) * pe + pe * pe + 1.0) / (2.0 * std::sqrt(a * a + 1.0) * pe);
+    const double rel = care_residual_bound(s.care_result(), 1) * amp + tol::bound(3, 1.0);
+    EXPECT_NEAR(P(0, 0), pe, rel * pe);
+    EXPECT_NEAR(u(0), -pe * x, (rel + tol::bound(2, 1.0)) * std::abs(x) * pe);  // + u = -R^-1 B^T P x
   }
 }
 
@@ -125,9 +149,12 @@ TEST(Sdre, StateDependentBControlIsMinusRinvBTransposePx) {
   m.F(x, 0.0, F);
   m.B(x, 0.0, B);
   const MatrixXd Rinv = d.R.inverse();
-  EXPECT_LE(care_residual(F, B * Rinv * B.transpose(), d.Q, P), 1e-10);  // Schur method, unscaled
+  // Schur method, unscaled
+  EXPECT_LE(care_residual(F, B * Rinv * B.transpose(), d.Q, P), care_residual_bound(s.care_result(), 6));
   const Eigen::VectorXd expect = -Rinv * B.transpose() * P * x;
-  EXPECT_LE((u - expect).norm(), 1e-12 * expect.norm());
+  // the same products in control(): P x (n), B^T (n), R^-1 (m) in each, k = n + n + m
+  const double mag = (Rinv.cwiseAbs() * B.cwiseAbs().transpose() * P.cwiseAbs() * x.cwiseAbs()).norm();
+  EXPECT_LE((u - expect).norm(), tol::bound(6 + 6 + 2, mag));
   Eigen::VectorXd xn = x;
   xn(2) = std::nan("");
   EXPECT_EQ(s.control(xn, 0.0, u), ControlStatus::NonFiniteInput);

@@ -172,9 +172,12 @@ class CubicScalarModel : public SdcTypes<1, 1> {
   void F(const StateVector& x, double /*t*/, StateMatrix& F) const noexcept { F(0, 0) = 1.0 - x(0) * x(0); }
   void B(const StateVector& /*x*/, double /*t*/, InputMatrix& B) const noexcept { B(0, 0) = 1.0; }
   /// Optimal (and SDRE) gain p(x) = a + sqrt(a^2 + 1), a = 1 - x^2: V'(x) = 2 p(x) x.
+  /// For a < 0 the sum cancels (a = -8: it loses ~2.4 of the 16 digits), so it is
+  /// evaluated as 1 / (sqrt(a^2 + 1) - a) there: accurate to a few roundings for every x.
   [[nodiscard]] static double optimal_gain(double x) noexcept {
     const double a = 1.0 - x * x;
-    return a + std::sqrt(a * a + 1.0);
+    const double r = std::sqrt(a * a + 1.0);
+    return a >= 0.0 ? a + r : 1.0 / (r - a);
   }
 };
 

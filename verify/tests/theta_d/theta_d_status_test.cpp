@@ -126,6 +126,11 @@ TEST(LyapunovOperator, SchurMethodMatchesBartelsStewartFixedAndDynamic) {
   std::cout << res.summary() << "\n" << fwd.summary() << "\n";
 }
 
+// Worst ||P_Schur - P_dense|| / (eps kappa_F(L) sum_i i ||T_i||) over the test's draws,
+// measured: 2.37 (reference BLAS/LAPACK), 2.49 (OpenBLAS); k = 25 is that times a margin
+// of 10. (The first-order normwise estimate eps kappa ||T|| per solve is sharp here.)
+constexpr double kSchurMeasured = 25.0;
+
 TEST(ThetaD, SchurLyapunovMethodGivesTheSameControlAsTheDenseInverse) {
   using Model = thetad::test::AffineSdcModel<6, 2>;
   const Model model(6, 2, 12);
@@ -137,6 +142,9 @@ TEST(ThetaD, SchurLyapunovMethodGivesTheSameControlAsTheDenseInverse) {
   const auto norms = thetad::test::lyapunov_inverse_norms(cd.lyapunov_operator());
   const MatrixXd Rinv = MatrixXd(dd.R).inverse();
   tol::RatioTracker rp("Schur vs dense-inverse P"), ru("Schur vs dense-inverse u");
+  tol::RatioTracker mp("Schur vs dense-inverse P (measured scale)"), mu("Schur vs dense-inverse u (measured scale)");
+  const double kappa = thetad::test::lyapunov_conditioning(MatrixXd(cd.closed_loop_matrix())).kappa;
+  std::cout << "kappa_F(L) = " << tol::fmt(kappa) << ", ||L^-1|| = " << tol::fmt(norms.ell) << "\n";
   std::mt19937 rng(14);
   for (int trial = 0; trial < 10; ++trial) {
     const Model::StateVector x = 0.1 * Model::StateVector(thetad::test::random_matrix(6, 1, rng));
@@ -157,8 +165,20 @@ TEST(ThetaD, SchurLyapunovMethodGivesTheSameControlAsTheDenseInverse) {
     const MatrixXd RB = Rinv.cwiseAbs() * MatrixXd(B).cwiseAbs().transpose();
     const double bu = (RB * b.lambda_entry).norm() + 2.0 * tol::gamma(8) * (RB * b.abs_lambda).norm();
     EXPECT_TRUE(ru.add((us - ud).norm(), bu)) << (us - ud).norm() << " > " << bu;
+    // The a-priori bound above is rigorous but, for this instance, far from sharp: the
+    // worst-case propagation of the Schur path's normwise solve errors through the K = 3
+    // terms grows like (|L_h^-1| |A~|)^K. So also a measured check (stated as such): the
+    // scale eps kappa_F(L) sum_i i ||T_i|| (term i carries i solves; kappa exact per
+    // instance) times k = kSchurMeasured (measured on both backends, margin 10).
+    double terms = 0.0;
+    for (int i = 1; i <= cd.terms(); ++i) terms += i * MatrixXd(cd.T(i)).norm();
+    const double scale = tol::bound(kSchurMeasured, kappa * terms);
+    EXPECT_TRUE(mp.add((Ps - Pd).norm(), scale)) << (Ps - Pd).norm() << " > " << scale;
+    EXPECT_TRUE(mu.add((us - ud).norm(), Rinv.norm() * B.norm() * x.norm() * scale));
   }
-  std::cout << rp.summary() << "\n" << ru.summary() << "\n";
+  std::cout << rp.summary() << "\n" << ru.summary() << "\n" << mp.summary() << "\n" << mu.summary() << "\n";
+  EXPECT_LE(mp.worst(), 1.0);
+  EXPECT_GE(mp.worst(), 1e-4);
   // With the Schur method the vech sub-blocks do not exist; only the G0 support is used.
   using Block = thetad::test::BlockSdcModel<6, 2>;
   const Block bm(15);
