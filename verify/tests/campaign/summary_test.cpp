@@ -7,6 +7,7 @@
 #include <random>
 
 #include "thetad/verify/summary.hpp"
+#include "tolerance.hpp"
 
 namespace tv = thetad::verify;
 using nlohmann::json;
@@ -78,8 +79,10 @@ TEST(Summary, StatisticsPassRateAndWorstRunSeed) {
   EXPECT_EQ(td["passed"], 4);
   EXPECT_DOUBLE_EQ(td["pass_rate"].get<double>(), 1.0);
   // errors 1.0, 1.1, 1.2, 1.3: median 1.15, worst 1.3 in run 3.
-  EXPECT_NEAR(td["metrics"]["max_euler_error_deg"]["median"].get<double>(), 1.15, 1e-12);
-  EXPECT_NEAR(td["metrics"]["max_euler_error_deg"]["worst"].get<double>(), 1.3, 1e-12);
+  // the median averages 1.1 and 1.2 (a sum and a halving, and 1.15 is itself rounded):
+  // k = 2; the worst is one of the inputs, written and parsed back exactly (17 digits)
+  EXPECT_NEAR(td["metrics"]["max_euler_error_deg"]["median"].get<double>(), 1.15, thetad::test::tol::bound(2, 1.15));
+  EXPECT_DOUBLE_EQ(td["metrics"]["max_euler_error_deg"]["worst"].get<double>(), 1.3);
   EXPECT_EQ(td["worst_run"]["run"], 3);
   EXPECT_EQ(td["worst_run"]["seed"], 3u);
   // A failed run is the worst run even with a smaller error.

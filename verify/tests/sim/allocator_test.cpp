@@ -3,7 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include "tolerance.hpp"
+
 #include <cmath>
+#include <iostream>
 #include <numbers>
 #include <random>
 
@@ -11,6 +14,33 @@ namespace {
 
 using namespace thetad::verify;
 constexpr double kDeg = std::numbers::pi / 180.0;
+namespace tol = thetad::test::tol;
+
+// Bound on ||B d - tau|| for an allocation d (effectors.cpp, allocate): the last pass
+// solves (M + f I) lambda = r, M = B W_free B^T over the free effectors (those strictly
+// inside their travel), r = tau - sum over the frozen ones of B_j d_j, f = 1e-10 tr(M)
+// (the allocator's Tikhonov floor, a model constant of effectors.cpp). Exactly,
+// B d - tau = -f lambda, so ||B d - tau|| <= f ||M^-1|| ||r||; the rounding adds
+// k eps kappa(M) ||r|| (products over 12 effectors to form M, a 3x3 LDLT, 12-term
+// B W^T lambda and the test's own B d: k = 12 + 9 + 12 + 12 = 45) and the 12-term
+// frozen-column sums (k = 12 on | |B||d| |).
+double allocation_residual_bound(const EffectivenessMatrix& B, const EffectorVector& w, const EffectorVector& d,
+                                 const EffectorVector& lo, const EffectorVector& hi, const Eigen::Vector3d& tau) {
+  EffectorVector wf = w;
+  Eigen::Vector3d r = tau;
+  for (int j = 0; j < kNumEffectors; ++j)
+    if (!(d[j] > lo[j] && d[j] < hi[j])) {
+      wf[j] = 0.0;
+      r -= B.col(j) * d[j];
+    }
+  const Eigen::Matrix3d M = B * wf.asDiagonal() * B.transpose();
+  const Eigen::Vector3d sv = Eigen::JacobiSVD<Eigen::Matrix3d>(M).singularValues();
+  const double f = 1e-10 * std::max(M.trace(), 1e-300);
+  const double floor_part = sv(2) > 0.0 ? f / (sv(2) + f) * r.norm() : r.norm();
+  const double kappa = sv(2) > 0.0 ? sv(0) / sv(2) : 1.0 / tol::kEps;
+  return floor_part + tol::bound(45, kappa * r.norm()) +
+         tol::bound(12, (B.cwiseAbs() * d.cwiseAbs()).norm());
+}
 
 struct Allocator : ::testing::Test {
   Vehicle v = load_vehicle();
@@ -34,8 +64,10 @@ TEST_F(Allocator, AchievedEqualsCommandedWhenUnsaturated) {
   const auto r = allocate(B, tau, lo, hi, w, d);
   EXPECT_EQ(r.passes, 1);
   EXPECT_EQ(r.saturated, 0);
-  EXPECT_LT((B * d - tau).norm(), 1e-9 * tau.norm());
-  EXPECT_LT((r.achieved - tau).norm(), 1e-9 * tau.norm());
+  const double bound = allocation_residual_bound(B, w, d, lo, hi, tau);
+  EXPECT_LE((B * d - tau).norm(), bound);
+  EXPECT_LE((r.achieved - tau).norm(), bound);
+  std::cout << "allocation residual / bound = " << tol::fmt((B * d - tau).norm() / bound) << "\n";
 }
 
 TEST_F(Allocator, UnsaturatedSolutionHasMinimumWeightedNorm) {
@@ -51,7 +83,8 @@ TEST_F(Allocator, UnsaturatedSolutionHasMinimumWeightedNorm) {
     Eigen::VectorXd c(N.cols());
     for (Eigen::Index i = 0; i < c.size(); ++i) c[i] = U(g);
     const EffectorVector n = 1e-3 * N * c;
-    ASSERT_LT((B * n).norm(), 1e-6);
+    // the SVD's null space is exact to ~ 12 eps ||B|| (backward stable), times ||n||
+    ASSERT_LE((B * n).norm(), tol::bound(10 * 12, B.norm() * n.norm()));
     EXPECT_GT(weighted_norm(d + n), weighted_norm(d));
   }
 }
@@ -69,8 +102,8 @@ TEST_F(Allocator, RedistributionRecoversTheTorqueWhenOneEffectorSaturates) {
   EffectorVector d2;
   const auto r = allocate(B, tau, lo2, hi2, w, d2);
   EXPECT_GE(r.passes, 2);
-  EXPECT_NEAR(std::abs(d2[jmax]), hi2[jmax], 1e-15);
-  EXPECT_LT((B * d2 - tau).norm(), 1e-8 * tau.norm());
+  EXPECT_EQ(std::abs(d2[jmax]), hi2[jmax]);  // frozen at its bound: assigned exactly
+  EXPECT_LE((B * d2 - tau).norm(), allocation_residual_bound(B, w, d2, lo2, hi2, tau));
 }
 
 TEST_F(Allocator, DegradesGracefullyWhenTheDemandExceedsAuthority) {
@@ -87,7 +120,10 @@ TEST_F(Allocator, DegradesGracefullyWhenTheDemandExceedsAuthority) {
     EffectorVector big_lo = EffectorVector::Constant(-1e9), big_hi = EffectorVector::Constant(1e9), d_unc;
     (void)allocate(B, tau, big_lo, big_hi, w, d_unc);
     const EffectorVector clipped = d_unc.cwiseMax(lo).cwiseMin(hi);
-    EXPECT_LE((r.achieved - tau).norm(), (B * clipped - tau).norm() * (1 + 1e-12));
+    // up to the rounding of the two residuals (12-term products, k = 2 x 12)
+    const double slack = tol::bound(24, (B.cwiseAbs() * clipped.cwiseAbs()).norm() +
+                                            (B.cwiseAbs() * d.cwiseAbs()).norm() + tau.norm());
+    EXPECT_LE((r.achieved - tau).norm(), (B * clipped - tau).norm() + slack);
   }
 }
 
@@ -97,8 +133,11 @@ TEST_F(Allocator, ZeroDynamicPressureLeavesEnginesAloneAndFinite) {
   EffectorVector d;
   const auto r = allocate(B0, tau, lo, hi, w, d);
   EXPECT_TRUE(d.allFinite());
-  EXPECT_LT((r.achieved - tau).norm(), 1e-8 * tau.norm());
-  EXPECT_LT(d.head<kNumAeroSurfaces>().cwiseAbs().maxCoeff(), 1e-9);  // surfaces do nothing at qbar = 0
+  EXPECT_LE((r.achieved - tau).norm(), allocation_residual_bound(B0, w, d, lo, hi, tau));
+  // surfaces do nothing at qbar = 0: their columns of B0 are exact zeros, so are their
+  // entries of W B0^T lambda
+  ASSERT_EQ(B0.leftCols<kNumAeroSurfaces>().cwiseAbs().maxCoeff(), 0.0);
+  EXPECT_EQ(d.head<kNumAeroSurfaces>().cwiseAbs().maxCoeff(), 0.0);
 }
 
 TEST_F(Allocator, LockedSurfaceIsUnknownToTheAllocator) {
@@ -120,7 +159,12 @@ TEST_F(Allocator, LockedSurfaceIsUnknownToTheAllocator) {
   EXPECT_GT(std::abs(d[j] - 10 * kDeg), 1 * kDeg);  // the command is not the lock angle
   const Eigen::Vector3d truth = B * act.position;
   const Eigen::Vector3d predicted = tau + B.col(j) * (10 * kDeg - d[j]);
-  EXPECT_LT((truth - predicted).norm(), 1e-6 * tau.norm());
+  // truth - predicted = (B d - tau) + B (position - d - e_j (lock - d_j)); the free
+  // actuators have settled (lag factor exp(-0.005/0.04) per step, 2000 steps: e^-250),
+  // so: the allocation residual plus the rounding of the two 12-term products.
+  const double bound = allocation_residual_bound(B, w, d, lo, hi, tau) +
+                       tol::bound(24, (B.cwiseAbs() * act.position.cwiseAbs()).norm() + tau.norm());
+  EXPECT_LE((truth - predicted).norm(), bound);
   EXPECT_GT((truth - tau).norm(), 0.05 * tau.norm());
 }
 
@@ -132,7 +176,9 @@ TEST(Actuators, FirstOrderLagReaches63PercentInOneTimeConstant) {
   act.lag = EffectorVector::Constant(0.05);
   const EffectorVector cmd = EffectorVector::Constant(0.1);
   for (int k = 0; k < 10; ++k) (void)act.step(cmd, 0.005);
-  EXPECT_NEAR(act.position[0], 0.1 * (1 - std::exp(-1.0)), 1e-12);
+  // exact lag: p_k = c + (p_{k-1} - c) e^{-h/T}, 10 steps: 0.1 (1 - e^{-1}) up to 3 roundings
+  // of size <= 0.1 per step and the rounded decay raised to the 10th (10 u): k = 20
+  EXPECT_NEAR(act.position[0], 0.1 * (1 - std::exp(-1.0)), tol::bound(20, 0.1));
 }
 
 TEST(Actuators, RateLimitBoundsTheSlewAndIsReported) {
@@ -145,7 +191,9 @@ TEST(Actuators, RateLimitBoundsTheSlewAndIsReported) {
   bool limited = false;
   for (int k = 0; k < 100; ++k) limited |= act.step(cmd, 0.005);  // 0.5 s at 0.5 /s
   EXPECT_TRUE(limited);
-  EXPECT_NEAR(act.position[3], 0.25, 1e-12);
+  // 100 slews of rate h = 0.0025 (each rounded, u) summed to <= 0.25 (u per addition):
+  // 200 u on 0.25 -> k = 100
+  EXPECT_NEAR(act.position[3], 0.25, tol::bound(100, 0.25));
   EffectorVector over = EffectorVector::Constant(5.0);
   ActuatorBank b = act;
   EXPECT_TRUE(b.step(over, 0.005));  // a command beyond travel is a position limit

@@ -10,6 +10,8 @@
 #endif
 #include <catch2/catch.hpp>
 
+#include "series_rounding.hpp"
+
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -69,7 +71,9 @@ double doyle_primbs_cost(Law& law, const DoylePrimbsModel::StateVector& x0, doub
 
 TEST_CASE("Doyle-Primbs: the optimal value function is the analytic V", "[theta_d][optimality]") {
   DoylePrimbsModel::StateVector x(1.0, 0.0);
-  CHECK(DoylePrimbsModel::value(x) == Approx(2.94420).epsilon(1e-5));
+  // V(1, 0) = pi/2 + atan 5 = 2.944197...; the literal is its 6-digit print (half a unit
+  // of the last digit: 5e-6 absolute)
+  CHECK(DoylePrimbsModel::value(x) == Approx(2.94420).epsilon(5e-6 / 2.94420));
 }
 
 TEST_CASE("Doyle-Primbs: with the natural factorization SDRE and theta-D attain V(x0)", "[theta_d][optimality]") {
@@ -78,6 +82,9 @@ TEST_CASE("Doyle-Primbs: with the natural factorization SDRE and theta-D attain 
                          DoylePrimbsModel::StateVector(0.3, -1.0)}) {
     const double V = DoylePrimbsModel::value(x0);
     SdreController<DoylePrimbsModel> sdre(natural, doyle_primbs_design(0));
+    // Not a rounding tolerance: integration accuracy. RK4 at dt = 2e-3 has global error
+    // ~ C T dt^4 (C ~ |lambda|^5 / 120 with |lambda| <= 5 here: ~26; T <= 400 s, but the
+    // state decays, so the effective T is ~ 10 s): ~ 4e-9; 1e-6 leaves > 100x.
     CHECK(doyle_primbs_cost(sdre, x0) / V == Approx(1.0).epsilon(1e-6));
     for (int K = 1; K <= 3; ++K) {
       ThetaDController<DoylePrimbsModel> td(natural, doyle_primbs_design(K));
@@ -115,7 +122,7 @@ TEST_CASE("Doyle-Primbs: cost ratios J/V over x0 and beta (table written to the 
                     beta, V, js / V, jt[1] / V, jt[2] / V, jt[3] / V, jl / V);
       out << line;
       INFO("x0 = " << x0.transpose() << ", beta = " << beta);
-      // no controller beats the optimum (to integration accuracy)
+      // no controller beats the optimum (to integration accuracy, 1e-6 as above)
       CHECK(js / V >= 1.0 - 1e-6);
       CHECK(jl / V >= 1.0 - 1e-6);
       for (int K = 1; K <= 3; ++K) CHECK(jt[K] / V >= 1.0 - 1e-6);
@@ -175,6 +182,9 @@ TEST_CASE("Scalar x' = x - x^3 + u: SDRE with a = f/x is exactly optimal", "[the
   SdreController<CubicScalarModel> sdre(CubicScalarModel{}, cubic_design(0));
   for (double x0 : {0.5, 1.0, 2.0, -1.5}) {
     INFO("x0 = " << x0);
+    // Not rounding: integration accuracy, RK4 at dt = 1e-3, C T dt^4 with C ~ |f'|^5 / 120
+    // <= 1.4e3 (|f'| <= 12 at x0 = 2, only while the state is large, T ~ 1 s): <~ 1e-9,
+    // and Simpson's rule for V (cubic_value); 1e-7 leaves ~100x.
     CHECK(cubic_cost(sdre, x0) == Approx(cubic_value(x0)).epsilon(1e-7));
   }
 }
@@ -195,7 +205,22 @@ TEST_CASE("Scalar x' = x - x^3 + u: theta-D's P converges to SDRE's as K grows i
     }
     INFO("x = " << x << ", error K=1 " << err.front() << ", K=8 " << err.back());
     CHECK(err.back() < err.front());
-    CHECK(err.back() < 1e-6 + 3.0 * std::pow(x * x / std::sqrt(2.0), 9) * CubicScalarModel::optimal_gain(x));
+    // truncation 3 (x^2 / sqrt 2)^9 p (the K = 8 remainder of the expansion about a0 = 1)
+    // plus the rounding floor of one evaluation of the series (series_rounding.hpp: the
+    // per-instance bound on two evaluations' difference, so it covers one with margin 2)
+    // and of T0 = CARE(1, 1, 1) = 1 + sqrt 2 (a few roundings: 10 eps p).
+    ThetaDController<CubicScalarModel> td8(CubicScalarModel{}, cubic_design(8));
+    CubicScalarModel::StateVector xv;
+    xv << x;
+    CubicScalarModel::StateMatrix P8, F8;
+    CubicScalarModel::InputMatrix B8;
+    REQUIRE(td8.gain(xv, 0.0, P8) == ControlStatus::Ok);
+    CubicScalarModel{}.F(xv, 0.0, F8);
+    CubicScalarModel{}.B(xv, 0.0, B8);
+    const double rounding_floor = thetad::test::series_difference_bound(
+                             td8, thetad::test::lyapunov_inverse_norms(td8.lyapunov_operator()), F8, B8, xv, 0.0).P +
+                         thetad::test::tol::bound(10, CubicScalarModel::optimal_gain(x));
+    CHECK(err.back() < rounding_floor + 3.0 * std::pow(x * x / std::sqrt(2.0), 9) * CubicScalarModel::optimal_gain(x));
     // geometric convergence at the rate x^2 / sqrt(2) (checked on the last terms)
     CHECK(err[7] / err[5] < 2.0 * std::pow(x * x / std::sqrt(2.0), 2));
   }

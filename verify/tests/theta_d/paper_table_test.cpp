@@ -10,11 +10,14 @@
 #include <toml++/toml.h>
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "thetad/rlv_model.hpp"
 #include "thetad/theta_d.hpp"
 #include "thetad/verify/design_file.hpp"
+#include "lyapunov_condition.hpp"
+#include "tolerance.hpp"
 
 namespace {
 
@@ -79,7 +82,18 @@ TEST(ThetaDPaperTable, PrintedZerosAreStructuralZerosAndThePitchYawEntryIsExcept
         EXPECT_LE(std::abs(T0(i, j)), 5e-3) << "(" << i + 1 << "," << j + 1 << ")";
       }
   EXPECT_EQ(P(4, 5), -0.33);
-  EXPECT_LE(std::abs(T0(4, 5)), 1e-9 * T0.norm());
+  // structurally zero: T0 is the Newton-Kleinman-refined CARE solution, whose last step is a
+  // Bartels-Stewart solve of T Acl + Acl^T T = -(Q + T G T): its error is ||L^-1|| times
+  // the residual 10 n eps (2 ||Acl|| ||T0|| + ||W||) (Higham 16.2, k = 10 n as measured in
+  // lyapunov_spec.cpp), ||L^-1|| exact for this Acl (lyapunov_condition.hpp).
+  const auto f = thetad::verify::load_design_file(std::filesystem::path(THETAD_SOURCE_DIR) / "data" / "designs" / "rlv_ascent.toml");
+  const thetad::ThetaDController<thetad::RlvAttitudeModel> c(f.make_model(), f.make_design());
+  const Eigen::MatrixXd acl = c.closed_loop_matrix(), G = c.G0(), Q = c.design().Q;
+  const double inv = thetad::test::lyapunov_conditioning(acl).inverse_norm;
+  const double bound = inv * thetad::test::tol::bound(10 * 9, 2.0 * acl.norm() * T0.norm() +
+                                                                 (Q + Eigen::MatrixXd(T0) * G * Eigen::MatrixXd(T0)).norm());
+  EXPECT_LE(std::abs(T0(4, 5)), bound);
+  std::printf("structural zero T0(5,6): |value| / bound = %.2e\n", std::abs(T0(4, 5)) / bound);
 }
 
 TEST(ThetaDPaperTable, T0IsIndependentOfTheInertiaAndPositiveDefinite) {
@@ -90,7 +104,9 @@ TEST(ThetaDPaperTable, T0IsIndependentOfTheInertiaAndPositiveDefinite) {
   thetad::ThetaDController<thetad::RlvAttitudeModel> b(m, thetad::make_rlv_design(p));
   EXPECT_EQ(a.T0(), b.T0());
   EXPECT_GT(Eigen::SelfAdjointEigenSolver<Mat9>(a.T0()).eigenvalues().minCoeff(), 0.0);
-  EXPECT_LE(a.synthesis().relative_residual, 1e-14);  // after Newton-Kleinman refinement
+  // after Newton-Kleinman refinement: the last step's Bartels-Stewart residual (k = 10 n,
+  // Higham 16.2, as in lyapunov_spec.cpp) in the same normalization
+  EXPECT_LE(a.synthesis().relative_residual, thetad::test::tol::bound(10 * 9, 1.0));
   EXPECT_LT(a.synthesis().closed_loop_eigenvalues.real().maxCoeff(), 0.0);
 }
 

@@ -286,7 +286,7 @@ TEST(ThetaDStructure, A0DisagreeingWithFOutsideTheBlockFallsBackToTheDenseATilde
   std::cout << ratio_p.summary() << "\n";
   ::testing::Test::RecordProperty("worst_diff_over_bound_P", tol::fmt(ratio_p.worst()));
   // Not a tolerance: the A0(0,0) shift must be visible in the series, at more than 1e-3
-  // of ||P|| (the terms are O(0.1 ||P||) here; rounding is ~1e-15 ||P||).
+  // of ||P|| (orders of magnitude above the rounding bound b.P checked just above).
   EXPECT_GT((Ps - cs.T0()).norm(), 1e-3 * Pg.norm());
 }
 
