@@ -6,6 +6,7 @@
 #include "thetad/verify/design_file.hpp"
 
 #include "alloc_counter.hpp"
+#include "tolerance.hpp"
 
 #include <gtest/gtest.h>
 
@@ -22,6 +23,7 @@
 namespace {
 
 using namespace thetad::verify;
+namespace tol = thetad::test::tol;
 
 const std::vector<Scenario>& catalog() {
   static const std::vector<Scenario> c = load_catalog();
@@ -83,7 +85,8 @@ TEST(Flight, LaunchExactlyAtNinetyDegreesGivesFiniteBoundedTorques) {
     EXPECT_LT(peak, 3e6);
   }
   ASSERT_GT(r.history.rows.size(), 50u);
-  EXPECT_NEAR(r.history.rows[0][2], 90.0, 1e-9);  // first sample: commanded pitch still vertical
+  // first sample: commanded pitch still vertical (rad -> deg and back: 2 roundings of 90)
+  EXPECT_NEAR(r.history.rows[0][2], 90.0, tol::bound(2, 90.0));
 }
 
 TEST(Flight, SameSeedGivesByteIdenticalMetricsJson) {
@@ -113,7 +116,9 @@ TEST(Flight, HistoryHasTheDocumentedColumnsAtTheRequestedRate) {
   EXPECT_EQ(r.history.columns.front(), "time_s");
   EXPECT_EQ(r.history.rows.front().size(), r.history.columns.size());
   const double dt = r.history.rows[1][0] - r.history.rows[0][0];
-  EXPECT_NEAR(dt, 0.1, 1e-9);  // default 10 Hz
+  // default 10 Hz: sample times are sums of <= 20 integration steps (200 Hz) of ~0.1 s,
+  // u each, and the difference one more: k = 20 on 0.1 s (absolute time <= 1 s here)
+  EXPECT_NEAR(dt, 0.1, tol::bound(20, 0.1));
   EXPECT_NEAR(r.history.rows.back()[0], r.metrics.cutoff_time_s, 0.2);
 }
 
