@@ -14,10 +14,12 @@
 
 #include "thetad/verify/design_file.hpp"
 #include "thetad/verify/simulation.hpp"
+#include "tolerance.hpp"
 
 namespace {
 
 namespace tv = thetad::verify;
+namespace tol = thetad::test::tol;
 
 std::string good() {
   std::ifstream f(tv::default_design_file());
@@ -38,13 +40,14 @@ TEST(DesignFile, ShippedDesignIsTheRecoveredPaperDesign) {
   const tv::DesignFile f = tv::load_design_file(tv::default_design_file());
   const thetad::RlvDesignParameters dflt;  // DESIGN §5 values
   EXPECT_EQ(f.model, "rlv_attitude");
-  EXPECT_NEAR(f.parameters.attitude0(1), 85.0 * std::numbers::pi / 180.0, 1e-15);
+  // degrees -> radians in the loader and here: a product and a quotient each, k = 2
+  EXPECT_NEAR(f.parameters.attitude0(1), 85.0 * std::numbers::pi / 180.0, tol::bound(2, 85.0 * std::numbers::pi / 180.0));
   EXPECT_EQ(f.parameters.q_diag, dflt.q_diag);
   EXPECT_EQ(f.parameters.g_omega, dflt.g_omega);
   EXPECT_EQ(f.parameters.terms, 2);
   EXPECT_EQ(f.parameters.k, dflt.k);
   EXPECT_EQ(f.parameters.a, dflt.a);
-  EXPECT_NEAR(f.parameters.pitch_guard, 88.0 * std::numbers::pi / 180.0, 1e-15);
+  EXPECT_NEAR(f.parameters.pitch_guard, 88.0 * std::numbers::pi / 180.0, tol::bound(2, 88.0 * std::numbers::pi / 180.0));
   EXPECT_EQ(f.make_lqr_design().terms, 0);
   EXPECT_EQ(f.make_design().input_form, thetad::InputForm::ScheduledG);
 }
