@@ -40,6 +40,7 @@ double care_residual(const MatrixXd& F, const MatrixXd& G, const MatrixXd& Q, co
 
 TEST(Sdre, RlvGainSolvesTheStateDependentRiccatiEquationAtRandomStates) {
   const thetad::RlvDesignParameters p;
+  ASSERT_GT(thetad::make_rlv_design(p).care.refinement_steps, 0);  // what online_care_options overrides
   SdreController<RlvAttitudeModel> s(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
   std::mt19937 rng(5);
   std::uniform_real_distribution<double> th(0.2, 1.5), sm(-0.3, 0.3), w(-0.05, 0.05);
@@ -56,6 +57,9 @@ TEST(Sdre, RlvGainSolvesTheStateDependentRiccatiEquationAtRandomStates) {
     ASSERT_EQ(s.gain(x, 1.0, P), ControlStatus::Ok);
     ASSERT_EQ(s.control(x, 1.0, u), ControlStatus::Ok);
     EXPECT_TRUE(s.care_result().ok());
+    // The per-cycle solve runs no refinement step (SdreController::online_care_options),
+    // although the design's (public default) CARE options ask for one.
+    EXPECT_EQ(s.care_result().refinement_steps, 0);
     EXPECT_FALSE(s.holding_last_gain());
     s.model().F(x, 1.0, F);
     s.model().G(G);
