@@ -16,7 +16,12 @@
 #include <sstream>
 #include <string>
 
+#include "../care/care_condition.hpp"
+#include "tolerance.hpp"
+
 namespace {
+
+namespace tol = thetad::test::tol;
 
 namespace fs = std::filesystem;
 
@@ -158,9 +163,21 @@ TEST(CliGain, JsonGivesThetaDAndSdreGainsAndTorques) {
     for (int a = 0; a < 3; ++a)
       for (int b = 0; b < 3; ++b) v[a] += Gw[a][b] * lam[b];
     for (int a = 0; a < 3; ++a) {
-      double ua = 0;
+      double ua = 0, mag = 0;
       for (int b = 0; b < 3; ++b) ua -= I[a][b] * v[b];
-      EXPECT_NEAR(u[a].get<double>(), ua, 1e-9 * std::abs(ua) + 1e-9) << which << " u[" << a << "]";
+      // The JSON numbers round-trip exactly (17 digits), so the two computations differ only
+      // in summation order: (P x)_w (9 terms), G_w (3) and I (3) -> k = 9 + 3 + 3 roundings of
+      // the magnitude | |I| |G_w| (|P| |x|)_w |_a.
+      for (int b = 0; b < 3; ++b) {
+        double m = 0;
+        for (int c = 0; c < 3; ++c) {
+          double l = 0;
+          for (int k = 0; k < 9; ++k) l += std::abs(P[3 + c][k].get<double>() * j["x"][k].get<double>());
+          m += std::abs(Gw[b][c]) * l;
+        }
+        mag += std::abs(I[a][b]) * m;
+      }
+      EXPECT_LE(std::abs(u[a].get<double>() - ua), tol::bound(9 + 3 + 3, mag)) << which << " u[" << a << "]";
     }
   }
   // theta-D (eps ~ 0.45 at t = 60 s) is nearer the SDRE than T0 alone
@@ -181,7 +198,27 @@ TEST(CliGain, AtTheExpansionPointAndLaunchTimeBothGainsAreT0) {
       num += std::pow(j["P_sdre"][i][k].get<double>() - t0, 2);
       den += t0 * t0;
     }
-  EXPECT_LE(std::sqrt(num / den), 1e-9);  // F(x0) = A0: SDRE solves the same CARE
+  // F(x0) = A0: SDRE solves the same CARE as T0. Each is the stabilizing solution to within
+  // n eps kappa (verify/tests/care/care_condition.hpp; a backward-stable solve, measured
+  // worst 0.09 of that in care_spec), so they differ by at most k = 2 of it.
+  Eigen::MatrixXd A0(9, 9), G0(9, 9), T0(9, 9), Q = Eigen::MatrixXd::Zero(9, 9);
+  for (int i = 0; i < 9; ++i) {
+    Q(i, i) = jd["parameters"]["q_diag"][static_cast<std::size_t>(i)].get<double>();
+    for (int k = 0; k < 9; ++k) {
+      A0(i, k) = jd["A0"][static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].get<double>();
+      G0(i, k) = jd["G0"][static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].get<double>();
+      T0(i, k) = jd["T0"][static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].get<double>();
+    }
+  }
+  const double kappa = thetad::test::care_condition(A0, G0, Q, T0);
+  ASSERT_TRUE(std::isfinite(kappa));
+  EXPECT_LE(std::sqrt(num / den), tol::bound(2 * 9, kappa)) << "kappa = " << kappa;
+  // The normwise kappa is loose on this instance (Q spans 1e-2..1e5; measured ratio 4e-5), so
+  // also the measured worst case: 2.1e-15 (reference) / 2.4e-15 (OpenBLAS) = 11 eps, with a
+  // margin of 6 -> 64 eps. A T0 or SDRE solve that lost digits fails here.
+  EXPECT_LE(std::sqrt(num / den), tol::bound(64, 1.0));
+  std::cout << "SDRE vs T0 at x0: relative difference " << std::sqrt(num / den) << ", bound "
+            << tol::bound(2 * 9, kappa) << " (kappa " << kappa << ")\n";
 }
 
 TEST(CliGain, BadOptionsOrFilesExitTwo) {

@@ -17,5 +17,13 @@ int main() {
   exact << std::sqrt(3.0), 1.0, 1.0, std::sqrt(3.0);
   const double err = (Eigen::Matrix2d(result.X) - exact).norm() / exact.norm();
   std::printf("downstream: status=%s relative error vs analytic X = %.3e\n", thetad::to_string(result.status), err);
-  return (result.ok() && err < 1e-12) ? 0 : 1;
+  // Bound: n eps kappa with k = 2 (a backward-stable solve is within n eps kappa of X;
+  // kappa = ||Om^-1|| (||Q|| + 2 ||A|| ||X|| + ||G|| ||X||^2) / ||X||, Om(Z) = Acl^T Z + Z Acl,
+  // ||Om^-1||_2 = ||P||_2 with Acl^T P + P Acl = -I; spectral norms via Frobenius upper bounds).
+  const Eigen::Matrix2d Acl = A - B * B.transpose() * exact;
+  const Eigen::Matrix2d P = thetad::solve_lyapunov(Acl, Eigen::Matrix2d(-Eigen::Matrix2d::Identity()));
+  const double kappa = P.norm() * (Q.norm() + 2.0 * A.norm() * exact.norm() + exact.norm() * exact.norm()) / exact.norm();
+  const double bound = 2.0 * 2.0 * 2.220446049250313e-16 * kappa;
+  std::printf("downstream: bound 2 n eps kappa = %.3e (kappa %.2f)\n", bound, kappa);
+  return (result.ok() && err <= bound) ? 0 : 1;
 }
