@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -37,8 +38,22 @@ double wrap_pi(double a) noexcept {
 
 }  // namespace
 
-RlvAttitudeModel::RlvAttitudeModel(const Eigen::Matrix3d& g_omega, double pitch_guard)
-    : g_omega_(g_omega), pitch_guard_(pitch_guard) {
+const char* to_string(AttitudeError f) noexcept {
+  switch (f) {
+    case AttitudeError::EulerDifference: return "euler_difference";
+    case AttitudeError::ErrorRotation: return "error_rotation";
+  }
+  return "?";
+}
+
+std::optional<AttitudeError> parse_attitude_error(std::string_view name) noexcept {
+  if (name == "euler_difference") return AttitudeError::EulerDifference;
+  if (name == "error_rotation") return AttitudeError::ErrorRotation;
+  return std::nullopt;
+}
+
+RlvAttitudeModel::RlvAttitudeModel(const Eigen::Matrix3d& g_omega, double pitch_guard, AttitudeError formulation)
+    : g_omega_(g_omega), pitch_guard_(pitch_guard), formulation_(formulation) {
   check_g_omega(g_omega, "RlvAttitudeModel: g_omega");
   check_guard(pitch_guard, "RlvAttitudeModel: pitch_guard");
 }
@@ -74,7 +89,20 @@ void RlvAttitudeModel::F(const StateVector& x, double /*t*/, StateMatrix& F) con
       w(2), 0.0, -w(0),       //
       -w(1), w(0), 0.0;
   F.block<3, 3>(3, 3).noalias() = -(inertia_inv_ * Omega * inertia_);  // Eq. (21)
-  F.block<3, 3>(6, 3) = euler_rate_matrix(attitude_, pitch_guard_);   // Eq. (23)
+  // Eq. (23) for the formulation's error (rlv_model.hpp): e' = S(gamma_s) omega - gamma_c'
+  // or e' = S(e) (omega - C omega_c); the command-rate terms are exogenous.
+  if (formulation_ == AttitudeError::ErrorRotation) {
+    F.block<3, 3>(6, 3) = euler_rate_matrix(x.segment<3>(6), pitch_guard_);
+  } else {
+    F.block<3, 3>(6, 3) = euler_rate_matrix(attitude_, pitch_guard_);
+  }
+}
+
+Eigen::Vector3d RlvAttitudeModel::set_attitude(const Eigen::Vector3d& euler_sensed,
+                                               const Eigen::Vector3d& euler_cmd) noexcept {
+  const RlvAttitudeErrorAngles a = rlv_attitude_error(formulation_, euler_sensed, euler_cmd);
+  attitude_ = a.attitude;
+  return a.error;
 }
 
 void RlvAttitudeModel::B(const StateVector& /*x*/, double /*t*/, InputMatrix& B) const noexcept {
@@ -118,11 +146,45 @@ Eigen::Vector3d quaternion_to_euler321(const Eigen::Quaterniond& q) noexcept {
   return e;
 }
 
-Eigen::Vector3d rlv_error_angles(const Eigen::Vector3d& euler_sensed,
-                                 const Eigen::Vector3d& euler_cmd) noexcept {
+Eigen::Vector3d rlv_error_rotation_angles(const Eigen::Vector3d& euler_sensed,
+                                          const Eigen::Vector3d& euler_cmd) noexcept {
   const Eigen::Quaterniond qs = euler321_to_quaternion(euler_sensed);
   const Eigen::Quaterniond qc = euler321_to_quaternion(euler_cmd);
   return quaternion_to_euler321(qc.conjugate() * qs);
+}
+
+Eigen::Vector3d rlv_error_angles(const Eigen::Vector3d& euler_sensed, const Eigen::Vector3d& euler_cmd) noexcept {
+  return rlv_error_rotation_angles(euler_sensed, euler_cmd);
+}
+
+Eigen::Vector3d euler321_branch_nearest(const Eigen::Vector3d& e, const Eigen::Vector3d& ref) noexcept {
+  constexpr double pi = std::numbers::pi;
+  const Eigen::Vector3d a(wrap_pi(e(0)), wrap_pi(e(1)), wrap_pi(e(2)));
+  // the other triple of the same rotation: Rz(psi + pi) Ry(pi - theta) Rx(phi + pi) =
+  // Rz(psi) [Rz(pi) Ry(pi - theta) Rx(pi)] Rx(phi), and Rz(pi) Ry(a) Rx(pi) = Ry(-a) Rz(pi)
+  // Rx(pi) = Ry(-a) Ry(pi) = Ry(pi - a) = Ry(theta) for a = pi - theta.
+  const Eigen::Vector3d b(wrap_pi(e(0) + pi), wrap_pi(pi - e(1)), wrap_pi(e(2) + pi));
+  auto dist = [&ref](const Eigen::Vector3d& x) {
+    return std::abs(wrap_pi(x(0) - ref(0))) + std::abs(wrap_pi(x(1) - ref(1))) + std::abs(wrap_pi(x(2) - ref(2)));
+  };
+  return dist(b) < dist(a) ? b : a;
+}
+
+RlvAttitudeErrorAngles rlv_attitude_error(AttitudeError formulation, const Eigen::Vector3d& euler_sensed,
+                                          const Eigen::Vector3d& euler_cmd) noexcept {
+  RlvAttitudeErrorAngles out;
+  out.attitude = euler321_branch_nearest(euler_sensed, euler_cmd);
+  if (formulation == AttitudeError::ErrorRotation) {
+    out.error = rlv_error_rotation_angles(euler_sensed, euler_cmd);  // a rotation: the branch does not matter
+  } else {
+    for (int i = 0; i < 3; ++i) out.error(i) = wrap_pi(out.attitude(i) - euler_cmd(i));
+  }
+  return out;
+}
+
+Eigen::Vector3d rlv_error_angles(AttitudeError formulation, const Eigen::Vector3d& euler_sensed,
+                                 const Eigen::Vector3d& euler_cmd) noexcept {
+  return rlv_attitude_error(formulation, euler_sensed, euler_cmd).error;
 }
 
 void RlvDesignParameters::validate() const {
@@ -131,7 +193,14 @@ void RlvDesignParameters::validate() const {
     throw std::invalid_argument("RlvDesignParameters.q_diag must be finite and >= 0");
   check_g_omega(g_omega, "RlvDesignParameters.g_omega");
   check_guard(pitch_guard, "RlvDesignParameters.pitch_guard");
-  if (!(std::abs(attitude0(1)) < pitch_guard))
+  if (attitude_error == AttitudeError::ErrorRotation) {
+    if (!attitude0.isZero(0.0))
+      throw std::invalid_argument(
+          "RlvDesignParameters.attitude0 is not used by the error_rotation formulation (A0 = F(e = 0, omega = 0), "
+          "S(0) = I) and must be zero");
+  } else if (attitude_error != AttitudeError::EulerDifference) {
+    throw std::invalid_argument("RlvDesignParameters.attitude_error is not a known formulation");
+  } else if (!(std::abs(attitude0(1)) < pitch_guard))
     throw std::invalid_argument("RlvDesignParameters.attitude0: |theta0| must be < pitch_guard (A0 = F(x0) "
                                 "must lie inside the guarded region)");
   if (terms < 0) throw std::invalid_argument("RlvDesignParameters.terms must be >= 0");
@@ -148,7 +217,7 @@ void RlvDesignParameters::validate() const {
 
 RlvAttitudeModel make_rlv_model(const RlvDesignParameters& params) {
   params.validate();
-  return RlvAttitudeModel(params.g_omega, params.pitch_guard);
+  return RlvAttitudeModel(params.g_omega, params.pitch_guard, params.attitude_error);
 }
 
 template struct ThetaDDesign<9, 3>;
@@ -156,10 +225,11 @@ template class ThetaDController<RlvAttitudeModel>;
 
 ThetaDDesign<9, 3> make_rlv_design(const RlvDesignParameters& params) {
   RlvAttitudeModel model = make_rlv_model(params);
+  // EulerDifference: S(attitude0); ErrorRotation: S(x[6..8]) = S(0) = I (attitude0 = 0, unused)
   model.set_sensed_attitude(params.attitude0);
   ThetaDDesign<9, 3> d;
   d.Q = params.q_diag.asDiagonal();
-  model.F(RlvAttitudeModel::StateVector::Zero(), 0.0, d.A0);  // A0 = F(x0), omega0 = 0 (Eq. 31)
+  model.F(RlvAttitudeModel::StateVector::Zero(), 0.0, d.A0);  // A0 = F(x0), omega0 = 0, e0 = 0 (Eq. 31)
   d.R.setIdentity();   // unused in the ScheduledG form
   d.g0.setZero();      // unused in the ScheduledG form (g~ = 0)
   d.input_form = InputForm::ScheduledG;

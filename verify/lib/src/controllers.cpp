@@ -17,7 +17,9 @@
 #include <Eigen/SVD>
 
 #include <cmath>
+#include <fstream>
 #include <mutex>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -34,13 +36,14 @@ class RlvFlight final : public FlightController {
   RlvFlight(const RlvAttitudeModel& model, const ThetaDDesign<9, 3>& design) : ctl_(model, design) {}
 
   bool step(const ControllerInput& in, Eigen::Vector3d& torque) noexcept override {
-    const Eigen::Vector3d e = rlv_error_angles(in.euler_sensed, in.euler_cmd);
+    auto& m = ctl_.model();
+    // e of the design's formulation, and the model's attitude set from the same
+    // (branch-continued) sensed triple in one call (rlv_model.hpp).
+    const Eigen::Vector3d e = m.set_attitude(in.euler_sensed, in.euler_cmd);
     integral_ += in.dt * e;
     x_ = rlv_state(integral_, in.rate_sensed, e);
     t_ = in.t;
-    auto& m = ctl_.model();
     m.set_inertia(in.inertia);
-    m.set_sensed_attitude(in.euler_sensed);
     Eigen::Matrix<double, 3, 1> u;
     const ControlStatus st = ctl_.control(x_, in.t, u);
     torque = u;
@@ -65,13 +68,14 @@ class RlvFlight final : public FlightController {
 };
 
 // ----------------------------------------------------------------------------------
-// Gain-scheduled PID baseline on the same error angles.
+// Gain-scheduled PID baseline: no SDC model and no design file, so no formulation to be
+// consistent with; it flies the body-axis error-rotation angles (continuous at lock).
 class PidFlight final : public FlightController {
  public:
   PidFlight(reference::PidGainTable table, reference::PidSettings s) : pid_(std::move(table), s) {}
 
   bool step(const ControllerInput& in, Eigen::Vector3d& torque) noexcept override {
-    const Eigen::Vector3d e = rlv_error_angles(in.euler_sensed, in.euler_cmd);
+    const Eigen::Vector3d e = rlv_error_rotation_angles(in.euler_sensed, in.euler_cmd);
     return pid_.control(e, in.rate_sensed, in.velocity, torque) == reference::PidStatus::Ok;
   }
 
@@ -168,8 +172,7 @@ struct CachedController {
   ControllerKind kind{};
   double dt = 0;
   std::string file;
-  std::uintmax_t size = 0;
-  std::filesystem::file_time_type mtime{};
+  std::string fingerprint;  // of the file's bytes: a rewritten file is a different design
   std::shared_ptr<const FlightController> prototype;
 };
 
@@ -182,21 +185,28 @@ std::unique_ptr<FlightController> make_controller(ControllerKind kind, const std
                                                   double dt) {
   const std::filesystem::path file =
       kind == ControllerKind::Pid ? default_pid_file() : (design_file.empty() ? default_design_file() : design_file);
-  std::error_code ec1, ec2;
-  const auto size = std::filesystem::file_size(file, ec1);
-  const auto mtime = std::filesystem::last_write_time(file, ec2);
-  if (ec1 || ec2) return build_controller(kind, design_file, dt);  // the build reports the error
+  std::string bytes;
+  {
+    std::ifstream in(file, std::ios::binary);
+    if (!in) return build_controller(kind, design_file, dt);  // the build reports the error
+    std::ostringstream ss;
+    ss << in.rdbuf();
+    bytes = ss.str();
+  }
+  const std::string fp = design_fingerprint(bytes);
   const std::string key = file.lexically_normal().string();
   {
     const std::lock_guard<std::mutex> lock(g_cache_mutex);
     for (const auto& c : g_cache) {
-      if (c.kind == kind && c.dt == dt && c.file == key && c.size == size && c.mtime == mtime) return c.prototype->clone();
+      if (c.kind == kind && c.dt == dt && c.file == key && c.fingerprint == fp) return c.prototype->clone();
     }
   }
+  // (A file rewritten between the read above and the build's own read is cached under the
+  // older fingerprint and is rebuilt on the next call: never a stale hit.)
   std::shared_ptr<const FlightController> proto = build_controller(kind, design_file, dt);
   {
     const std::lock_guard<std::mutex> lock(g_cache_mutex);
-    g_cache.push_back(CachedController{kind, dt, key, size, mtime, proto});
+    g_cache.push_back(CachedController{kind, dt, key, fp, proto});
   }
   return proto->clone();
 }

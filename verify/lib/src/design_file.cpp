@@ -4,7 +4,11 @@
 #endif
 #include "thetad/verify/design_file.hpp"
 
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
 #include <numbers>
+#include <sstream>
 #include <stdexcept>
 
 #include "thetad/verify/simulation.hpp"
@@ -22,9 +26,17 @@ DesignFile parse_table(const toml::table& root, const std::string& fname) {
 
   detail::StrictTable d(top.table("design"), fname, "design");
   if (d.string("format") != "thetad-design") d.fail("format", "expected \"thetad-design\"");
+  const toml::node& version_node = d.required("version");
   {
     const double v = d.number("version");
-    if (v != 1.0) d.fail("version", "unsupported version (expected 1)");
+    if (v == 1.0)
+      d.fail("version",
+             "format version 1 is no longer read: it had no attitude-error formulation, and the controllers "
+             "paired the error-rotation angles with S(gamma_sensed), an inconsistent model (issue 11). Update "
+             "to version = 2 and add a [model] table with attitude_error = \"euler_difference\" (the paper's "
+             "e = gamma_s - gamma_c with S(gamma_s); keep [x0]) or \"error_rotation\" (e from q_c^-1 q_s with "
+             "S(e); remove [x0]); see data/designs/README.md");
+    if (v != 2.0) d.fail("version", "unsupported version (expected 2)");
   }
   out.model = d.string("model");
   if (out.model != "rlv_attitude") d.fail("model", "unknown model \"" + out.model + "\" (expected \"rlv_attitude\")");
@@ -32,11 +44,40 @@ DesignFile parse_table(const toml::table& root, const std::string& fname) {
   d.finish();
 
   RlvDesignParameters& p = out.parameters;
-  detail::StrictTable x0(top.table("x0"), fname, "x0");
-  p.attitude0 = Eigen::Vector3d(x0.number("phi_deg", -180.0, 180.0), x0.number("theta_deg", -90.0, 90.0),
-                                x0.number("psi_deg", -180.0, 180.0)) *
-                kDeg;
-  x0.finish();
+  const toml::table* mt = top.table_or_null("model");
+  if (!mt)
+    detail::fail_at(fname, version_node.source(), "model",
+                    "missing required table [model] (format version 2: attitude_error = \"euler_difference\" | "
+                    "\"error_rotation\")");
+  {
+    detail::StrictTable m(*mt, fname, "model");
+    const std::string name = m.string("attitude_error");
+    const auto f = parse_attitude_error(name);
+    if (!f)
+      m.fail("attitude_error", "unknown formulation \"" + name +
+                                   "\" (expected \"euler_difference\" or \"error_rotation\")");
+    p.attitude_error = *f;
+    m.finish();
+  }
+
+  const toml::table* x0t = top.table_or_null("x0");
+  if (p.attitude_error == AttitudeError::EulerDifference) {
+    if (!x0t)
+      detail::fail_at(fname, mt->source(), "x0",
+                      "missing required table [x0]: attitude_error = \"euler_difference\" designs at A0 = F(x0) "
+                      "with S(gamma0) (Eq. 31)");
+    detail::StrictTable x0(*x0t, fname, "x0");
+    p.attitude0 = Eigen::Vector3d(x0.number("phi_deg", -180.0, 180.0), x0.number("theta_deg", -90.0, 90.0),
+                                  x0.number("psi_deg", -180.0, 180.0)) *
+                  kDeg;
+    x0.finish();
+  } else {
+    if (x0t)
+      detail::fail_at(fname, x0t->source(), "x0",
+                      "not used with attitude_error = \"error_rotation\": F carries S(e) and A0 = F(e = 0, "
+                      "omega = 0) does not depend on an attitude; remove the [x0] table");
+    p.attitude0.setZero();
+  }
 
   detail::StrictTable w(top.table("weights"), fname, "weights");
   const auto q = w.numbers("q_diag", 9, 0.0, 1e300);
@@ -111,6 +152,19 @@ DesignFile parse_table(const toml::table& root, const std::string& fname) {
 
 }  // namespace
 
+// FNV-1a 64 over the bytes, as "fnv1a64:%016x" (the style of the campaign's catalog
+// fingerprint, verify/lib/src/campaign.cpp).
+std::string design_fingerprint(std::string_view bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : bytes) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
+  }
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
 ThetaDDesign<9, 3> DesignFile::make_lqr_design() const {
   RlvDesignParameters p = parameters;
   p.terms = 0;
@@ -124,8 +178,13 @@ std::filesystem::path default_design_file() {
 }
 
 DesignFile load_design_file(const std::filesystem::path& file) {
-  const toml::table root = detail::parse_toml_file(file);
-  return parse_table(root, file.string());
+  // The bytes are read once: the fingerprint is of exactly what was parsed.
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw InputError(file.string(), 0, 0, "cannot open the design file for reading");
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(file.string(), 0, 0, "error reading the design file");
+  return parse_design_file(ss.str(), file.string());
 }
 
 DesignFile parse_design_file(std::string_view toml_text, const std::string& source_name) {
@@ -135,7 +194,9 @@ DesignFile parse_design_file(std::string_view toml_text, const std::string& sour
   } catch (const toml::parse_error& e) {
     throw InputError(source_name, e.source().begin.line, e.source().begin.column, std::string(e.description()));
   }
-  return parse_table(root, source_name);
+  DesignFile out = parse_table(root, source_name);
+  out.fingerprint = design_fingerprint(toml_text);
+  return out;
 }
 
 }  // namespace thetad::verify

@@ -5,8 +5,11 @@
 // nominal table, never the dispersed truth), the navigated relative velocity and
 // the flight time; it returns the commanded body torque (L, M, N) in N m.
 // theta-D / SDRE / LQR form the paper's 9-state x (Eqs. 25-26) themselves:
-// x = [integral of e, omega, e], e = rlv_error_angles(sensed, commanded), the
-// integral by forward Euler at the controller period.
+// x = [integral of e, omega, e], e = RlvAttitudeModel::set_attitude(sensed, commanded)
+// -- the error of the design's attitude-error formulation, with the model's attitude set
+// from the same (branch-continued) sensed triple, so that e and F always describe the same
+// kinematics (core/include/thetad/rlv_model.hpp) -- the integral by forward Euler at the
+// controller period. PID (no SDC model, no design) flies the error-rotation angles.
 #pragma once
 
 #include "thetad/verify/simulation.hpp"
@@ -49,7 +52,7 @@ class FlightController {
 /// = data/designs/rlv_ascent.toml; LQR = the same design with K = 0); PID reads
 /// data/pid/x33_pid_gains.toml. Throws InputError for a bad file.
 /// The synthesized controller (file parse, T0 CARE, Lyapunov operator) is kept in a
-/// process-wide cache keyed by (kind, dt, file path, its size and modification time),
+/// process-wide cache keyed by (kind, dt, file path, the fingerprint of its bytes),
 /// and each call returns a clone() of it: a campaign synthesizes each controller
 /// once, not once per run. Thread-safe; a failed build is not cached.
 [[nodiscard]] std::unique_ptr<FlightController> make_controller(ControllerKind kind,

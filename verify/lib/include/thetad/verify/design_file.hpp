@@ -1,14 +1,18 @@
 // thetad/verify/design_file.hpp -- loader of theta-D design files (data/designs/*.toml).
 //
-// Format "thetad-design" version 1 (documented in the header comment of
-// data/designs/rlv_ascent.toml):
-//   [design]  format = "thetad-design", version = 1, model = "rlv_attitude", description?
-//   [x0]      phi_deg, theta_deg, psi_deg      (A0 = F(x0), omega0 = 0; Eq. 31)
+// Format "thetad-design" version 2 (documented in the header comment of
+// data/designs/rlv_ascent.toml and in data/designs/README.md):
+//   [design]  format = "thetad-design", version = 2, model = "rlv_attitude", description?
+//   [model]   attitude_error = "euler_difference" | "error_rotation"  (rlv_model.hpp)
+//   [x0]      phi_deg, theta_deg, psi_deg      (A0 = F(x0), omega0 = 0; Eq. 31) -- required
+//             for euler_difference, rejected for error_rotation (A0 = F(e = 0, omega = 0))
 //   [weights] q_diag = [9 numbers >= 0], g_omega = 3x3 symmetric positive definite
 //   [series]  terms = K >= 0, k = [K numbers], a = [K numbers >= 0]   (Eq. 20)
 //   [guard]   pitch_deg in (0, 90)             (S(gamma) singularity guard)
 //   [care]?   scale = bool (default true), t0_refinement_steps = int >= 0 (default 2)
-// Every key is required unless marked "?"; unknown keys/tables are rejected.
+// Every key is required unless marked "?"; unknown keys/tables are rejected. Version 1
+// (no [model]; its controllers paired the error-rotation angles with S(gamma_sensed)) is
+// rejected with a message saying how to update.
 //
 // Errors: InputError (thetad/verify/simulation.hpp) carrying file, line, column and the
 // key: toml++ syntax errors at their source position; type/range errors and unknown keys
@@ -27,10 +31,14 @@ namespace thetad::verify {
 
 /// A loaded design file: the RLV theta-D parameter set (one for all scenarios).
 struct DesignFile {
-  std::string source;        ///< file name used in error messages
+  std::string source;        ///< file path as given (also used in error messages)
+  /// "fnv1a64:%016x": FNV-1a 64 over the file's bytes (parse_design_file: over the text).
+  std::string fingerprint;
   std::string model;         ///< "rlv_attitude"
   std::string description;
-  RlvDesignParameters parameters;  ///< radians; feed make_rlv_model / make_rlv_design
+  /// radians; feed make_rlv_model / make_rlv_design. parameters.attitude_error is the
+  /// formulation ([model] attitude_error; thetad::to_string gives its file spelling).
+  RlvDesignParameters parameters;
 
   [[nodiscard]] RlvAttitudeModel make_model() const { return make_rlv_model(parameters); }
   /// The theta-D design (ScheduledG form).
@@ -38,6 +46,9 @@ struct DesignFile {
   /// The same design with terms = 0: the LQR-with-T0-only baseline (DESIGN §8).
   [[nodiscard]] ThetaDDesign<9, 3> make_lqr_design() const;
 };
+
+/// "fnv1a64:%016x", FNV-1a 64 over `bytes` (DesignFile::fingerprint of a file's bytes).
+[[nodiscard]] std::string design_fingerprint(std::string_view bytes);
 
 /// Default design file: <THETAD_DATA_DIR>/designs/rlv_ascent.toml.
 [[nodiscard]] std::filesystem::path default_design_file();
