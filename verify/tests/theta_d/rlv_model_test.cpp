@@ -14,6 +14,7 @@
 #include <numbers>
 #include <random>
 #include <stdexcept>
+#include <string>
 
 #include "thetad/rlv_model.hpp"
 #include "tolerance.hpp"
@@ -267,6 +268,212 @@ TEST(RlvModel, RejectsBadParameters) {
   p = {};
   p.attitude0(0) = std::nan("");
   EXPECT_THROW(p.validate(), std::invalid_argument);
+}
+
+// ---------------------------------------------------------------------------------------
+// The attitude-error formulations (rlv_model.hpp, issue 11).
+
+using thetad::AttitudeError;
+
+// Eq. (24) written out here, independently of RlvAttitudeModel::euler_rate_matrix, with the
+// documented guard: cos(theta) -> sign(cos theta) max(|cos theta|, cos(guard)).
+Eigen::Matrix3d eq24(const Eigen::Vector3d& g, double guard) {
+  double c = std::cos(g(1));
+  if (std::abs(c) < std::cos(guard)) c = std::copysign(std::cos(guard), c == 0.0 ? 1.0 : c);
+  const double t = std::sin(g(1)) / c;
+  Eigen::Matrix3d S;
+  S(0, 0) = 1.0;
+  S(0, 1) = t * std::sin(g(0));
+  S(0, 2) = t * std::cos(g(0));
+  S(1, 0) = 0.0;
+  S(1, 1) = std::cos(g(0));
+  S(1, 2) = -std::sin(g(0));
+  S(2, 0) = 0.0;
+  S(2, 1) = std::sin(g(0)) / c;
+  S(2, 2) = std::cos(g(0)) / c;
+  return S;
+}
+
+thetad::RlvDesignParameters error_rotation_params() {
+  thetad::RlvDesignParameters p;
+  p.attitude_error = AttitudeError::ErrorRotation;
+  p.attitude0.setZero();
+  return p;
+}
+
+TEST(AttitudeErrorFormulation, NamesRoundTripAndUnknownNamesAreRejected) {
+  for (const auto f : {AttitudeError::EulerDifference, AttitudeError::ErrorRotation}) {
+    ASSERT_TRUE(thetad::parse_attitude_error(thetad::to_string(f)).has_value());
+    EXPECT_EQ(*thetad::parse_attitude_error(thetad::to_string(f)), f);
+  }
+  EXPECT_STREQ(thetad::to_string(AttitudeError::EulerDifference), "euler_difference");
+  EXPECT_STREQ(thetad::to_string(AttitudeError::ErrorRotation), "error_rotation");
+  for (const char* bad : {"", "Euler_Difference", "error-rotation", "quaternion", "euler_difference "})
+    EXPECT_FALSE(thetad::parse_attitude_error(bad).has_value()) << bad;
+  EXPECT_EQ(RlvAttitudeModel(thetad::RlvDesignParameters{}.g_omega).attitude_error(), thetad::kDefaultAttitudeError);
+  EXPECT_EQ(thetad::make_rlv_model(error_rotation_params()).attitude_error(), AttitudeError::ErrorRotation);
+}
+
+// ErrorRotation: rows 6..8 of F are S(e) at e = x[6..8] (guarded), whatever attitude the
+// model was given; A0 = F(e = 0, omega = 0) with S(0) = I. Against eq24 above and an A0
+// assembled here entry by entry.
+TEST(AttitudeErrorFormulation, ErrorRotationFCarriesSOfTheStateErrorAndA0IsAtZeroError) {
+  const thetad::RlvDesignParameters p = error_rotation_params();
+  RlvAttitudeModel m = thetad::make_rlv_model(p);
+  m.set_inertia(inertia());
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    // errors up to 1.6 rad: through the guard (|theta_e| > 88 deg) as well
+    const Eigen::Vector3d e(1.6 * u(rng), 1.6 * u(rng), 1.6 * u(rng)), w(0.1 * u(rng), 0.1 * u(rng), 0.1 * u(rng));
+    m.set_sensed_attitude(Eigen::Vector3d(u(rng), 1.5 * u(rng), u(rng)));  // must not matter
+    const auto x = thetad::rlv_state(Eigen::Vector3d(u(rng), u(rng), u(rng)), w, e);
+    RlvAttitudeModel::StateMatrix F;
+    m.F(x, 0.0, F);
+    const Eigen::Matrix3d S = eq24(e, p.pitch_guard);
+    // the same closed-form expressions on the same inputs: the quotient tan = sin / c versus
+    // the product order of each entry differ by at most 2 roundings of the entry (k = 2)
+    const Eigen::Matrix3d d = F.block<3, 3>(6, 3) - S;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) EXPECT_LE(std::abs(d(i, j)), tol::bound(2, std::abs(S(i, j)))) << i << "," << j;
+    EXPECT_TRUE(F.allFinite());
+    // bounded by the guard for any error (the largest entry is <= 1 / cos(guard), 2 roundings)
+    const double smax = F.block<3, 3>(6, 3).cwiseAbs().maxCoeff();
+    EXPECT_LE(smax, (1.0 + tol::bound(2, 1.0)) / std::cos(p.pitch_guard));
+  }
+  const auto d = thetad::make_rlv_design(p);
+  RlvAttitudeModel::StateMatrix A0 = RlvAttitudeModel::StateMatrix::Zero();
+  for (int i = 0; i < 3; ++i) {
+    A0(i, 6 + i) = 1.0;  // d/dt int e = e
+    A0(6 + i, 3 + i) = 1.0;  // S(0) = I; -I^-1 Omega I = 0 at omega = 0
+  }
+  EXPECT_EQ(d.A0, A0);  // exact: cos(0) = 1, sin(0) = 0
+}
+
+// EulerDifference: A0 = F(x0) with S(attitude0) of Eq. (24), independently evaluated.
+TEST(AttitudeErrorFormulation, EulerDifferenceA0IsSOfTheDesignAttitude) {
+  const thetad::RlvDesignParameters p;
+  ASSERT_EQ(p.attitude_error, AttitudeError::EulerDifference);
+  const auto d = thetad::make_rlv_design(p);
+  const Eigen::Matrix3d S = eq24(p.attitude0, p.pitch_guard);
+  const Eigen::Matrix3d got = d.A0.block<3, 3>(6, 3);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) EXPECT_LE(std::abs(got(i, j) - S(i, j)), tol::bound(2, std::abs(S(i, j))));  // as above
+  const Eigen::Matrix3d top = d.A0.block<3, 3>(0, 6), mid = d.A0.block<3, 3>(3, 3);
+  EXPECT_EQ(top, Eigen::Matrix3d::Identity());
+  EXPECT_EQ(mid, Eigen::Matrix3d::Zero());
+}
+
+// Away from gimbal lock the continued Euler difference is wrap(gamma_s - gamma_c) exactly
+// (the first triple is the nearer one, and wrapping in-range angles is exact).
+TEST(AttitudeErrorFormulation, EulerDifferenceEqualsTheWrappedDifferenceAwayFromLock) {
+  std::mt19937 rng(23);
+  // |c| <= 2.8 and |d| <= 0.3: s stays in (-pi, pi], so the input needs no wrapping
+  std::uniform_real_distribution<double> ang(-2.8, 2.8), th(-60.0 * kDeg, 60.0 * kDeg), d(-0.3, 0.3);
+  for (int trial = 0; trial < 500; ++trial) {
+    const Eigen::Vector3d c(ang(rng), th(rng), ang(rng));
+    const Eigen::Vector3d s(c(0) + d(rng), c(1) + d(rng), c(2) + d(rng));
+    const auto r = thetad::rlv_attitude_error(AttitudeError::EulerDifference, s, c);
+    for (int i = 0; i < 3; ++i) {
+      double w = s(i) - c(i);
+      if (w > std::numbers::pi) w -= 2 * std::numbers::pi;
+      if (w <= -std::numbers::pi) w += 2 * std::numbers::pi;
+      EXPECT_EQ(r.error(i), w) << "trial " << trial << " axis " << i;
+    }
+    // the attitude the model evaluates S at is the sensed triple itself here
+    EXPECT_EQ(r.attitude, s);
+  }
+}
+
+// Passing over the vertical: the pitch-up rotation through theta = 90 deg, its extracted
+// 3-2-1 angles jump by 180 deg in roll and yaw at the vertical; the continued error is
+// continuous, its pitch part is theta - theta_c, and the model evaluates S at the same
+// (continued) triple, with cos(theta) < 0 past the vertical.
+TEST(AttitudeErrorFormulation, EulerDifferenceIsContinuousWhenTheVehiclePassesOverTheVertical) {
+  const Eigen::Vector3d cmd(2.0 * kDeg, 89.7 * kDeg, -3.0 * kDeg);
+  RlvAttitudeModel m = thetad::make_rlv_model(thetad::RlvDesignParameters{});
+  Eigen::Vector3d prev = Eigen::Vector3d::Constant(std::nan(""));
+  double worst_jump = 0.0;
+  int flipped = 0;
+  double worst_jump_ratio = 0.0;
+  double prev_amp = 0.0;
+  for (int k = 0; k < 1000; ++k) {
+    // 89.5005 .. 90.4995 deg: the grid misses the vertical itself by half a step. Within
+    // ~sqrt(eps) of it the extraction's atan2 split of roll and yaw is rounding noise (only
+    // phi - psi is defined at lock) -- the navigation's ill-conditioning, not the
+    // continuation's; half a step (8.7e-6 rad) away it is accurate to ~eps / 8.7e-6.
+    const double theta = (89.5005 + 0.001 * k) * kDeg;
+    const Eigen::Vector3d truth(cmd(0) + 0.2 * kDeg, theta, cmd(2) - 0.1 * kDeg);
+    // what a navigation system reports: the extracted triple, |theta| <= 90 deg
+    const Eigen::Vector3d sensed = thetad::quaternion_to_euler321(thetad::euler321_to_quaternion(truth));
+    if (std::abs(sensed(0) - truth(0)) > 1.0) ++flipped;  // the other branch, past the vertical
+    const Eigen::Vector3d e = m.set_attitude(sensed, cmd);
+    // continued: the same rotation as truth. The round trip costs ~10 roundings of pi per
+    // angle (k = 20 for the pair of rotations), amplified by the pitch extraction asin(s):
+    // a rounding of s moves theta by |ds| / |cos theta|, and by sqrt(2 |ds|) at the vertical
+    // itself -- amplification 1 / max(|cos theta|, sqrt(eps)).
+    const double amp = 1.0 / std::max(std::abs(std::cos(theta)), std::sqrt(tol::kEps));
+    const double ang = Eigen::AngleAxisd(thetad::euler321_to_quaternion(m.sensed_attitude()).conjugate() *
+                                         thetad::euler321_to_quaternion(truth)).angle();
+    EXPECT_LE(ang, amp * tol::bound(20, std::numbers::pi)) << "k = " << k;
+    // the pitch error is theta - theta_c (continued theta in (-pi, pi]), same bound
+    EXPECT_LE(std::abs(e(1) - (theta - cmd(1))), amp * tol::bound(20, std::numbers::pi)) << "k = " << k;
+    if (prev.allFinite()) {
+      // continuous: the change per step is the pitch step plus the two samples' amplified
+      // rounding; a branch jump would be ~pi
+      const double jump = (e - prev).cwiseAbs().maxCoeff();
+      worst_jump = std::max(worst_jump, jump);
+      worst_jump_ratio = std::max(worst_jump_ratio, jump / (0.001 * kDeg + (amp + prev_amp) * tol::bound(20, std::numbers::pi)));
+    }
+    prev = e;
+    prev_amp = amp;
+  }
+  EXPECT_GT(flipped, 400);  // the extracted angles did flip past the vertical (test can fail)
+  EXPECT_LE(worst_jump_ratio, 1.0) << "worst per-step change of e " << worst_jump << " rad";
+  RecordProperty("worst_step_change_rad", std::to_string(worst_jump));
+  // the model's S past the vertical: cos(theta) < 0, guarded with its sign
+  EXPECT_GT(m.sensed_attitude()(1), 90.0 * kDeg);
+  const Eigen::Matrix3d S = RlvAttitudeModel::euler_rate_matrix(m.sensed_attitude(), m.pitch_guard());
+  EXPECT_LT(S(2, 2), 0.0);
+  EXPECT_LE(S.cwiseAbs().maxCoeff(), (1.0 + tol::bound(2, 1.0)) / std::cos(m.pitch_guard()));
+}
+
+// The uncontinued difference of the extracted angles jumps by ~180 deg there: what the
+// continuation is for (so the test above can tell).
+TEST(AttitudeErrorFormulation, UncontinuedEulerDifferencesJumpOverTheVertical) {
+  const Eigen::Vector3d cmd(2.0 * kDeg, 89.7 * kDeg, -3.0 * kDeg);
+  auto extracted = [&](double theta_deg) {
+    return thetad::quaternion_to_euler321(
+        thetad::euler321_to_quaternion(Eigen::Vector3d(cmd(0), theta_deg * kDeg, cmd(2))));
+  };
+  const Eigen::Vector3d a = extracted(89.99) - cmd, b = extracted(90.01) - cmd;
+  EXPECT_GT(std::abs(b(0) - a(0)), 3.0);  // ~pi in roll
+}
+
+TEST(AttitudeErrorFormulation, SetAttitudeUsesTheModelsFormulation) {
+  const Eigen::Vector3d s(0.1, 80.0 * kDeg, -0.2), c(0.05, 79.0 * kDeg, -0.1);
+  RlvAttitudeModel ed = thetad::make_rlv_model(thetad::RlvDesignParameters{});
+  RlvAttitudeModel er = thetad::make_rlv_model(error_rotation_params());
+  const auto want_ed = thetad::rlv_attitude_error(AttitudeError::EulerDifference, s, c);
+  EXPECT_EQ(ed.set_attitude(s, c), want_ed.error);
+  EXPECT_EQ(ed.sensed_attitude(), want_ed.attitude);
+  EXPECT_EQ(er.set_attitude(s, c), thetad::rlv_error_rotation_angles(s, c));
+  EXPECT_EQ(thetad::rlv_error_angles(AttitudeError::ErrorRotation, s, c), thetad::rlv_error_rotation_angles(s, c));
+  // the two errors differ by ~S(gamma)^-1: at theta = 80 deg, not a small difference
+  EXPECT_GT((want_ed.error - thetad::rlv_error_rotation_angles(s, c)).norm(), 0.1 * want_ed.error.norm());
+}
+
+TEST(AttitudeErrorFormulation, ErrorRotationRejectsAnUnusedDesignAttitude) {
+  thetad::RlvDesignParameters p = error_rotation_params();
+  EXPECT_NO_THROW(p.validate());
+  p.attitude0(1) = 85.0 * kDeg;
+  try {
+    p.validate();
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("attitude0"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("error_rotation"), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

@@ -79,16 +79,24 @@ RlvSample random_rlv_sample(std::mt19937& rng, double theta_lo = 70.0, double th
   return s;
 }
 
-thetad::RlvDesignParameters rlv_params(int K, double k, double a) {
+thetad::RlvDesignParameters rlv_params(int K, double k, double a,
+                                       thetad::AttitudeError f = thetad::AttitudeError::EulerDifference) {
   thetad::RlvDesignParameters p;
+  p.attitude_error = f;
+  if (f == thetad::AttitudeError::ErrorRotation) p.attitude0.setZero();  // unused, must be zero
   p.terms = K;
   p.k.assign(static_cast<std::size_t>(K), k);
   p.a.assign(static_cast<std::size_t>(K), a);
   return p;
 }
 
-TEST(RlvModel, FVariesOnlyInItsDeclaredBlockAtRandomStates) {
-  const thetad::RlvDesignParameters p;
+constexpr thetad::AttitudeError kFormulations[] = {thetad::AttitudeError::EulerDifference,
+                                                   thetad::AttitudeError::ErrorRotation};
+
+TEST(RlvModel, FVariesOnlyInItsDeclaredBlockAtRandomStatesInBothFormulations) {
+  for (const auto f : kFormulations) {
+  SCOPED_TRACE(thetad::to_string(f));
+  const thetad::RlvDesignParameters p = rlv_params(2, 1.0, 0.01, f);
   const auto design = thetad::make_rlv_design(p);
   RlvAttitudeModel model = thetad::make_rlv_model(p);
   const thetad::SdcVariation v = model.f_variation();
@@ -117,6 +125,7 @@ TEST(RlvModel, FVariesOnlyInItsDeclaredBlockAtRandomStates) {
     EXPECT_GT((At.block<6, 3>(3, 3).cwiseAbs().maxCoeff()), 0.0);  // the block does vary
   }
   EXPECT_EQ(outside_checked, 500 * (81 - 18));
+  }
 }
 
 TEST(ThetaDStructure, RlvSynthesisFindsTheOmegaBlockTheGSupportAndCostateRows) {
@@ -146,17 +155,19 @@ void set_sample(ThetaDController<Model>& c, const RlvSample& s) {
   c.model().set_sensed_attitude(s.attitude);
 }
 
-TEST(ThetaDStructure, StructuredUAndPEqualTheGeneralPathAtRandomRlvStatesForKOneToFour) {
+void expect_rlv_structured_equals_general(thetad::AttitudeError f, const char* p_property, const char* u_property) {
   std::mt19937 rng(5);
-  tol::RatioTracker ratio_p("RLV structured vs general P"), ratio_u("RLV structured vs general u");
+  tol::RatioTracker ratio_p(std::string("RLV ") + thetad::to_string(f) + " structured vs general P"),
+      ratio_u(std::string("RLV ") + thetad::to_string(f) + " structured vs general u");
   for (int K = 1; K <= 4; ++K) {
     for (const double k : {0.0, 0.7, 1.0}) {  // k_i != 0: eps_i(t) < 1
-      const auto p = rlv_params(K, k, 0.03);
+      const auto p = rlv_params(K, k, 0.03, f);
       auto dg = thetad::make_rlv_design(p);
       dg.exploit_structure = false;
       ThetaDController<RlvAttitudeModel> cs(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
       ThetaDController<RlvAttitudeModel> cg(thetad::make_rlv_model(p), dg);
       ASSERT_TRUE(cs.structure().costate_rows);
+      ASSERT_TRUE(cs.structure().f_block);  // A0 agrees with F(0) outside the declared block
       const auto norms = thetad::test::lyapunov_inverse_norms(cg.lyapunov_operator());
       for (int trial = 0; trial < 30; ++trial) {
         const RlvSample s = random_rlv_sample(rng);
@@ -196,8 +207,19 @@ TEST(ThetaDStructure, StructuredUAndPEqualTheGeneralPathAtRandomRlvStatesForKOne
       }
     }
   }
-  report_ratio(ratio_p, "worst_diff_over_bound_P");
-  report_ratio(ratio_u, "worst_diff_over_bound_u");
+  report_ratio(ratio_p, p_property);
+  report_ratio(ratio_u, u_property);
+}
+
+TEST(ThetaDStructure, StructuredUAndPEqualTheGeneralPathAtRandomRlvStatesForKOneToFour) {
+  expect_rlv_structured_equals_general(thetad::AttitudeError::EulerDifference, "worst_diff_over_bound_P",
+                                       "worst_diff_over_bound_u");
+}
+
+// ErrorRotation: S(e) is read from x[6..8] (random errors up to 0.2 rad), A0 at e = 0.
+TEST(ThetaDStructure, ErrorRotationStructuredUAndPEqualTheGeneralPathAtRandomRlvStatesForKOneToFour) {
+  expect_rlv_structured_equals_general(thetad::AttitudeError::ErrorRotation, "worst_diff_over_bound_P",
+                                       "worst_diff_over_bound_u");
 }
 
 template <int N, int M>

@@ -59,7 +59,10 @@ long allocations_over_cycles(Controller& c, const X& x0, bool rlv) {
     if constexpr (std::is_same_v<typename Controller::StateVector, RlvAttitudeModel::StateVector>) {
       if (rlv) {
         c.model().set_inertia(Eigen::Vector3d(1e6 + k, 4e6, 4.5e6).asDiagonal());
-        c.model().set_sensed_attitude(Eigen::Vector3d(0.01, 1.45 - 1e-5 * k, -0.02));
+        // the controllers' per-cycle path: e of the formulation and the model's attitude
+        // (rlv_attitude_error, with the branch continuation near the vertical)
+        x.template segment<3>(6) = c.model().set_attitude(Eigen::Vector3d(0.01, 1.45 - 1e-5 * k, -0.02),
+                                                          Eigen::Vector3d(0.0, 1.44 - 1e-5 * k, 0.0));
       }
     }
     x(0) = 1e-3 * std::sin(1e-3 * k);
@@ -80,6 +83,22 @@ TEST(ThetaDOnline, RlvControlAndGainAllocateNothingOver10000Cycles) {
   const thetad::RlvDesignParameters p;
   thetad::ThetaDController<RlvAttitudeModel> c(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
   EXPECT_EQ(allocations_over_cycles(c, rlv_x(), true), 0);
+}
+
+TEST(ThetaDOnline, ErrorRotationRlvControlAndGainAllocateNothingOver10000Cycles) {
+  for (int K : {0, 2, 4}) {
+    thetad::RlvDesignParameters p;
+    p.attitude_error = thetad::AttitudeError::ErrorRotation;
+    p.attitude0.setZero();
+    p.terms = K;
+    p.k.assign(static_cast<std::size_t>(K), 1.0);
+    p.a.assign(static_cast<std::size_t>(K), 0.01);
+    thetad::ThetaDController<RlvAttitudeModel> c(thetad::make_rlv_model(p), thetad::make_rlv_design(p));
+    if (K > 0) {
+      ASSERT_TRUE(c.structure().f_block && c.structure().costate_rows);
+    }
+    EXPECT_EQ(allocations_over_cycles(c, rlv_x(), true), 0) << "K = " << K;
+  }
 }
 
 TEST(ThetaDOnline, RlvLqrAllocatesNothingOver10000Cycles) {

@@ -339,6 +339,32 @@ TEST(ThetaD, RlvSeriesErrorShrinksAsDeltaToTheKPlusOne) {
   }
 }
 
+// ErrorRotation: A~ = F(x) - A0 has S(e) - I (S read from x[6..8]) and -I^-1 Omega I;
+// delta scales the errors e and the body rates, so ||A~|| = O(delta).
+TEST(ThetaD, ErrorRotationRlvSeriesErrorShrinksAsDeltaToTheKPlusOne) {
+  const Eigen::Vector3d dir_err(0.3, -1.0, 0.5), dir_rate(0.4, -0.7, 0.6);
+  auto set_state = [&](double d, RlvAttitudeModel& m) {
+    m.set_inertia(x33_like_inertia());
+    return thetad::rlv_state(Eigen::Vector3d(0.01, 0.02, -0.01), d * dir_rate, d * dir_err);
+  };
+  for (int K = 1; K <= 4; ++K) {
+    auto p = series_params(K);
+    p.attitude_error = thetad::AttitudeError::ErrorRotation;
+    p.attitude0.setZero();
+    // larger deltas than the EulerDifference test (whose A~ has the fixed offset S(gamma)
+    // - S(gamma0) direction): here A~ starts at 0, and with 0.01 the K = 4 error reaches
+    // the rounding floor (~1e-14) within the sweep
+    const auto deltas = geometric(0.2, 0.7, 8);
+    const auto err = series_errors(thetad::make_rlv_model(p), thetad::make_rlv_design(p), deltas, set_state);
+    const double slope = loglog_slope(deltas, err);
+    RecordProperty("slope_K" + std::to_string(K), std::to_string(slope));
+    std::printf("error_rotation K = %d: fitted slope %.3f (expected %d)\n", K, slope, K + 1);
+    std::string all;
+    for (double e : err) all += " " + std::to_string(std::log10(e));
+    EXPECT_NEAR(slope, K + 1.0, 0.3) << "K = " << K << ", log10 errors" << all;
+  }
+}
+
 TEST(ThetaD, StateDependentBSeriesErrorShrinksAsDeltaToTheKPlusOne) {
   using Model = thetad::test::AffineSdcModel<Eigen::Dynamic, Eigen::Dynamic>;
   const Model model(6, 2, 42);
