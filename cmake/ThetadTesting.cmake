@@ -39,12 +39,19 @@ function(_thetad_register_aggregate name labels)
 endfunction()
 
 # The executable of a test: built in `all` and registered only when its labels are
-# enabled (THETAD_CORE_TESTS); sets <out_enabled> and <out_timeout> (default 300 s) in
-# the caller. Used by thetad_add_gtest and thetad_add_catch_spec.
+# enabled (THETAD_CORE_TESTS); sets <enabled>, ARG_TIMEOUT (default 300 s) and ARG_COST
+# in the caller. Used by thetad_add_gtest and thetad_add_catch_spec.
+# COST: ctest's scheduling weight (ctest -j starts higher-cost tests first when it has no
+# timing data yet, i.e. on every fresh clone). Give it, in seconds, to an executable whose
+# tests take tens of seconds, so the long ones do not start last and leave one core idle;
+# default 0.
 macro(_thetad_test_executable name framework_libs)
-  cmake_parse_arguments(ARG "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(ARG "" "TIMEOUT;COST" "SOURCES;LIBS;LABELS" ${ARGN})
   if(NOT ARG_TIMEOUT)
     set(ARG_TIMEOUT 300)
+  endif()
+  if(NOT ARG_COST)
+    set(ARG_COST 0)
   endif()
   _thetad_test_enabled("${ARG_LABELS}" enabled)
   if(enabled)
@@ -59,7 +66,7 @@ macro(_thetad_test_executable name framework_libs)
   _thetad_register_aggregate(${name} "${ARG_LABELS}")
 endmacro()
 
-# thetad_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s])
+# thetad_add_gtest(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s] [COST s])
 function(thetad_add_gtest name)
   _thetad_test_executable(${name} "GTest::gtest;GTest::gtest_main;GTest::gmock" ${ARGN})
   if(NOT enabled)
@@ -67,11 +74,11 @@ function(thetad_add_gtest name)
   endif()
   gtest_discover_tests(${name}
     DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT} COST ${ARG_COST}
                ENVIRONMENT "THETAD_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()
 
-# thetad_add_catch_spec(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s])
+# thetad_add_catch_spec(<name> SOURCES ... [LIBS ...] [LABELS ...] [TIMEOUT s] [COST s])
 # Links the shared Catch2 main and the Eigen matchers (verify/tests/support).
 function(thetad_add_catch_spec name)
   _thetad_test_executable(${name} thetad_catch_main ${ARGN})
@@ -79,6 +86,6 @@ function(thetad_add_catch_spec name)
     return()
   endif()
   catch_discover_tests(${name}
-    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT}
+    PROPERTIES LABELS "${ARG_LABELS}" TIMEOUT ${ARG_TIMEOUT} COST ${ARG_COST}
                ENVIRONMENT "THETAD_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endfunction()

@@ -5,6 +5,10 @@ target_link_libraries(thetad_catch_main PUBLIC Catch2::Catch2 Eigen3::Eigen)
 # Catch2's own runner: not our code, so no sanitizer or gcov instrumentation (it is the
 # slowest file of the instrumented build otherwise); the specs linking it are instrumented.
 thetad_configure_target(thetad_catch_main UNINSTRUMENTED)
+# Only the specs (label spec) link it: out of `all` where they are not built (preset ci).
+if(NOT THETAD_CORE_TESTS)
+  set_target_properties(thetad_catch_main PROPERTIES EXCLUDE_FROM_ALL ON)
+endif()
 
 # The malloc-level heap-allocation counter (alloc_counter.hpp). An OBJECT library, so the
 # interposed malloc family is always linked into the test executable that uses it.

@@ -17,5 +17,6 @@ thetad_add_gtest(theta_d_paper_table_test SOURCES paper_table_test.cpp LIBS thet
 # Near-optimality against analytic optima (Doyle-Primbs oscillator, scalar cubic);
 # writes its cost-ratio table into the build tree.
 thetad_add_catch_spec(theta_d_optimality_spec SOURCES optimality_spec.cpp
-  LIBS thetad::core thetad::reference LABELS spec TIMEOUT 600)
+  LIBS thetad::core thetad::reference LABELS spec TIMEOUT 600
+  COST 90)  # its cost-ratio table takes ~90 s under ASan+UBSan: start it first
 target_compile_definitions(theta_d_optimality_spec PRIVATE THETAD_TEST_OUTPUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
