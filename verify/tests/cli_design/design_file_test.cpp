@@ -6,11 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <iomanip>
 #include <numbers>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "thetad/verify/design_file.hpp"
 #include "thetad/verify/simulation.hpp"
@@ -20,6 +24,17 @@ namespace {
 
 namespace tv = thetad::verify;
 namespace tol = thetad::test::tol;
+
+std::string read_text(const std::filesystem::path& file) {
+  std::ifstream f(file, std::ios::binary);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+std::filesystem::path error_rotation_file() {
+  return tv::default_design_file().parent_path() / "rlv_ascent_error_rotation.toml";
+}
 
 std::string good() {
   std::ifstream f(tv::default_design_file());
@@ -40,6 +55,8 @@ TEST(DesignFile, ShippedDesignIsTheRecoveredPaperDesign) {
   const tv::DesignFile f = tv::load_design_file(tv::default_design_file());
   const thetad::RlvDesignParameters dflt;  // DESIGN §5 values
   EXPECT_EQ(f.model, "rlv_attitude");
+  EXPECT_EQ(f.parameters.attitude_error, thetad::AttitudeError::EulerDifference);  // the paper's
+  EXPECT_EQ(f.source, tv::default_design_file().string());
   // degrees -> radians in the loader and here: a product and a quotient each, k = 2
   EXPECT_NEAR(f.parameters.attitude0(1), 85.0 * std::numbers::pi / 180.0, tol::bound(2, 85.0 * std::numbers::pi / 180.0));
   EXPECT_EQ(f.parameters.q_diag, dflt.q_diag);
@@ -104,7 +121,7 @@ TEST(DesignFile, SemanticErrorsNameTheKey) {
   };
   std::string t = good();
   expect_error(std::string(t).replace(key_pos(t, "format = \"thetad-design\""), 24, "format = \"other\""), "design.format");
-  expect_error(std::string(t).replace(key_pos(t, "version = 1"), 11, "version = 2"), "design.version");
+  expect_error(std::string(t).replace(key_pos(t, "version = 2"), 11, "version = 3"), "design.version");
   expect_error(std::string(t).replace(key_pos(t, "model = \"rlv_attitude\""), 22, "model = \"car\""), "design.model");
   expect_error(std::string(t).replace(key_pos(t, "a = [0.01, 0.01]"), 16, "a = [0.01, -0.01]"), "series.a");
   expect_error(std::string(t).replace(key_pos(t, "theta_deg = 85.0"), 16, "theta_deg = 89.0"), "pitch_guard");
@@ -115,6 +132,115 @@ TEST(DesignFile, SemanticErrorsNameTheKey) {
   expect_error(std::string(t).replace(key_pos(t, "  [0.0, 1.0e-3, 0.0],"), 22, "  7.0,"), "g_omega");
   expect_error(std::string(t).replace(key_pos(t, "q_diag = [150.0"), 15, "q_diag = [-150.0"), "weights.q_diag");
   expect_error(std::string(t).replace(key_pos(t, "terms = 2"), 9, "terms = 0"), "series.k");
+}
+
+}  // namespace
+
+namespace {
+
+// 1-based line and column of byte offset `pos` in `t` (toml++'s convention).
+std::pair<unsigned, unsigned> line_col(const std::string& t, std::size_t pos) {
+  unsigned line = 1, col = 1;
+  for (std::size_t i = 0; i < pos; ++i) {
+    if (t[i] == '\n') {
+      ++line;
+      col = 1;
+    } else {
+      ++col;
+    }
+  }
+  return {line, col};
+}
+
+// Expects parse_design_file(text) to throw InputError at (line, col) whose message holds
+// every needle.
+void expect_error_at(const std::string& text, std::pair<unsigned, unsigned> at, const std::vector<std::string>& needles) {
+  try {
+    (void)tv::parse_design_file(text, "pos.toml");
+    ADD_FAILURE() << "no error";
+  } catch (const tv::InputError& e) {
+    EXPECT_EQ(e.file, "pos.toml");
+    EXPECT_EQ(e.line, at.first) << e.what();
+    EXPECT_EQ(e.column, at.second) << e.what();
+    for (const auto& n : needles) EXPECT_NE(std::string(e.what()).find(n), std::string::npos) << n << " in " << e.what();
+  }
+}
+
+// FNV-1a 64 written out here (offset basis 14695981039346656037, prime 1099511628211).
+std::string fnv_here(const std::string& bytes) {
+  unsigned long long h = 14695981039346656037ULL;
+  for (unsigned char c : bytes) h = (h ^ c) * 1099511628211ULL;
+  std::ostringstream s;
+  s << "fnv1a64:" << std::hex << std::setw(16) << std::setfill('0') << h;
+  return s.str();
+}
+
+TEST(DesignFile, ShippedErrorRotationDesignHasNoDesignAttitudeAndThePapersWeights) {
+  const tv::DesignFile f = tv::load_design_file(error_rotation_file());
+  const tv::DesignFile paper = tv::load_design_file(tv::default_design_file());
+  EXPECT_EQ(f.parameters.attitude_error, thetad::AttitudeError::ErrorRotation);
+  EXPECT_STREQ(thetad::to_string(f.parameters.attitude_error), "error_rotation");
+  EXPECT_EQ(f.parameters.attitude0, Eigen::Vector3d::Zero());
+  EXPECT_EQ(f.parameters.q_diag, paper.parameters.q_diag);
+  EXPECT_EQ(f.parameters.g_omega, paper.parameters.g_omega);
+  EXPECT_EQ(f.parameters.k, paper.parameters.k);
+  EXPECT_EQ(f.parameters.a, paper.parameters.a);
+  EXPECT_EQ(f.make_model().attitude_error(), thetad::AttitudeError::ErrorRotation);
+}
+
+TEST(DesignFile, FingerprintIsFnv1a64OfTheFileBytes) {
+  for (const auto& file : {tv::default_design_file(), error_rotation_file()}) {
+    const tv::DesignFile f = tv::load_design_file(file);
+    EXPECT_EQ(f.fingerprint, fnv_here(read_text(file))) << file;
+    EXPECT_EQ(f.fingerprint.size(), std::string("fnv1a64:").size() + 16);
+  }
+  EXPECT_NE(tv::load_design_file(tv::default_design_file()).fingerprint,
+            tv::load_design_file(error_rotation_file()).fingerprint);
+  // one byte more (a trailing newline) is a different fingerprint
+  const std::string t = good();
+  EXPECT_NE(tv::parse_design_file(t, "a.toml").fingerprint, tv::parse_design_file(t + "\n", "b.toml").fingerprint);
+  EXPECT_EQ(tv::parse_design_file(t, "a.toml").fingerprint, fnv_here(t));
+}
+
+TEST(DesignFile, UnknownFormulationNameIsRejectedAtItsValue) {
+  std::string t = good();
+  const std::string key = "attitude_error = \"euler_difference\"";
+  const auto p = key_pos(t, key);
+  t.replace(p, key.size(), "attitude_error = \"quaternion\"");
+  // the value starts after 'attitude_error = '
+  expect_error_at(t, line_col(t, p + std::string("attitude_error = ").size()),
+                  {"model.attitude_error", "unknown formulation \"quaternion\"", "euler_difference", "error_rotation"});
+}
+
+TEST(DesignFile, VersionOneIsRejectedSayingWhatChangedAndHowToUpdate) {
+  std::string t = good();
+  const auto p = key_pos(t, "version = 2");
+  t.replace(p, 11, "version = 1");
+  expect_error_at(t, line_col(t, p + std::string("version = ").size()),
+                  {"design.version", "version 1", "S(gamma_sensed)", "version = 2", "[model]", "euler_difference",
+                   "error_rotation"});
+}
+
+TEST(DesignFile, MissingModelTableIsRejectedAtTheVersionThatRequiresIt) {
+  std::string t = good();
+  const std::string table = "[model]\nattitude_error = \"euler_difference\"\n";
+  const auto m = key_pos(t, table);
+  t.erase(m, table.size());
+  const auto v = key_pos(t, "version = 2");
+  expect_error_at(t, line_col(t, v + std::string("version = ").size()), {"missing required table [model]"});
+}
+
+TEST(DesignFile, DesignAttitudeIsRejectedForErrorRotationAndRequiredForEulerDifference) {
+  // the error-rotation file with the paper's [x0] appended: rejected at its header
+  std::string t = read_text(error_rotation_file());
+  const std::size_t x0 = t.size() + 1;  // after the blank line below
+  t += "\n[x0]\nphi_deg = 0.0\ntheta_deg = 85.0\npsi_deg = 0.0\n";
+  expect_error_at(t, line_col(t, x0), {"x0", "error_rotation", "remove the [x0] table"});
+  // the paper's file without [x0]: the [model] table says why it is needed
+  std::string u = good();
+  const std::string x0t = "[x0]\nphi_deg = 0.0\ntheta_deg = 85.0\npsi_deg = 0.0\n";
+  u.erase(key_pos(u, x0t), x0t.size());
+  expect_error_at(u, line_col(u, key_pos(u, "[model]")), {"missing required table [x0]", "euler_difference"});
 }
 
 }  // namespace
