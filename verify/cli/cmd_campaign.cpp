@@ -49,6 +49,7 @@ struct CampaignArgs {
   std::optional<int> history_runs;
   std::string history_scenarios;
   std::string catalog;
+  std::vector<std::string> designs;
   std::string out;
   bool no_report = false;
   bool force = false;
@@ -118,6 +119,11 @@ thetad::cli::Action setup_campaign(CLI::App& app) {
   sub->add_option("--history-scenarios", a->history_scenarios,
                   "scenarios keeping history.csv: comma-separated IDs, 'all' or 'paper' (the paper's three cases)");
   sub->add_option("--catalog", a->catalog, "scenario catalog directory (default: data/scenarios)");
+  sub->add_option("--design", a->designs,
+                  "theta-D design file; repeat to fly several side by side (replaces the config's `designs`; "
+                  "default: " THETAD_DATA_DIR "/designs/rlv_ascent.toml)")
+      ->expected(1)
+      ->take_all();
   sub->add_option("--out", a->out, "output directory (created; must be empty unless --force)")->required();
   sub->add_flag("--no-report", a->no_report, "do not run `thetad report` at the end");
   sub->add_flag("--force", a->force, "replace a previous campaign in --out");
@@ -144,6 +150,13 @@ thetad::cli::Action setup_campaign(CLI::App& app) {
                                     : split_list(a->history_scenarios);
       }
       if (!a->catalog.empty()) cfg.catalog_dir = a->catalog;
+      if (!a->designs.empty()) {
+        cfg.designs.clear();
+        for (const auto& d : a->designs) {
+          if (d.empty()) throw tv::InputError("--design: empty file name");
+          cfg.designs.emplace_back(d);
+        }
+      }
       plan = tv::plan_campaign(cfg);
       check_out_dir(out, a->force);
     } catch (const tv::InputError& e) {
@@ -168,9 +181,13 @@ thetad::cli::Action setup_campaign(CLI::App& app) {
     std::signal(SIGTERM, on_signal);
     const bool bar = !a->quiet && tv::ProgressBar::stderr_is_terminal();
     if (!a->quiet) {
-      std::cerr << fmt::format("thetad campaign: {} scenarios x {} controllers x {} runs = {} runs -> {}\n",
-                               plan.scenarios.size(), plan.controllers.size(), plan.config.runs, plan.total_runs(),
+      std::cerr << fmt::format("thetad campaign: {} scenarios x {} controller x design pairs x {} runs = {} runs -> {}\n",
+                               plan.scenarios.size(), plan.pairs.size(), plan.config.runs, plan.total_runs(),
                                out.string());
+      for (const auto& d : plan.designs) {
+        std::cerr << fmt::format("thetad campaign: design {} ({}, {}): {}\n", d.label, d.attitude_error, d.fingerprint,
+                                 d.file.string());
+      }
     }
     tv::CampaignOutcome r;
     try {

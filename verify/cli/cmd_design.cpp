@@ -1,10 +1,13 @@
-// `thetad design FILE [--json]`
+// `thetad design [--design FILE | FILE] [--json]`
 //
+// The design is `--design FILE` (or the positional FILE; not both), default
+// data/designs/rlv_ascent.toml.
 // Validates a theta-D design file (format: data/designs/rlv_ascent.toml header,
 // thetad/verify/design_file.hpp), synthesizes the controller offline and prints T0
 // (Eq. 11), the eigenvalues of Acl = A0 - G0 T0, the conditioning of the Lyapunov
 // operator L(T) = T Acl + Acl^T T and the design parameters. --json prints one JSON
-// object (keys: file, model, description, parameters, T0 (rows as arrays), A0, G0,
+// object (keys: file, fingerprint, model, description, parameters (with attitude_error),
+// T0 (rows as arrays), A0, G0,
 // closed_loop_eigenvalues, care, lyapunov_operator). Writes nothing to disk.
 // Exit codes: 0 ok, 2 bad file (toml++ / semantic error with file:line:column and key).
 #if defined(__GNUC__) && !defined(__clang__)
@@ -42,6 +45,7 @@ nlohmann::json rows(const M& m) {
 
 nlohmann::json parameters_json(const thetad::RlvDesignParameters& p) {
   nlohmann::json j;
+  j["attitude_error"] = thetad::to_string(p.attitude_error);
   j["x0_attitude_deg"] = {p.attitude0(0) * kRadToDeg, p.attitude0(1) * kRadToDeg, p.attitude0(2) * kRadToDeg};
   j["q_diag"] = std::vector<double>(p.q_diag.data(), p.q_diag.data() + 9);
   j["g_omega"] = rows(p.g_omega);
@@ -81,6 +85,7 @@ int run_design(const std::string& file, bool json) {
   if (json) {
     nlohmann::json j;
     j["file"] = file;
+    j["fingerprint"] = f.fingerprint;
     j["model"] = f.model;
     j["description"] = f.description;
     j["parameters"] = parameters_json(p);
@@ -99,6 +104,7 @@ int run_design(const std::string& file, bool json) {
     return kExitOk;
   }
   std::cout << fmt::format("design {} ({}): {}\n", file, f.model, f.description);
+  std::cout << fmt::format("  attitude error      {}   fingerprint {}\n", thetad::to_string(p.attitude_error), f.fingerprint);
   std::cout << fmt::format("  x0 attitude [deg]   {:.4g} {:.4g} {:.4g}   (A0 = F(x0), omega0 = 0)\n", p.attitude0(0) * kRadToDeg,
                            p.attitude0(1) * kRadToDeg, p.attitude0(2) * kRadToDeg);
   std::cout << "  diag Q              ";
@@ -120,11 +126,17 @@ int run_design(const std::string& file, bool json) {
 
 thetad::cli::Action setup(CLI::App& app) {
   auto file = std::make_shared<std::string>();
+  auto design = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
   CLI::App* sub = app.add_subcommand("design", "Validate a theta-D design file and print T0, eig(Acl), conditioning");
-  sub->add_option("file", *file, "Design file (.toml), e.g. data/designs/rlv_ascent.toml")->required();
+  CLI::Option* pos = sub->add_option("file", *file, "Design file (.toml); same as --design");
+  sub->add_option("--design", *design, "Design file (.toml) (default: " THETAD_DATA_DIR "/designs/rlv_ascent.toml)")
+      ->excludes(pos);
   sub->add_flag("--json", *json, "Print one machine-readable JSON object (key \"T0\": rows as arrays)");
-  return [file, json]() { return run_design(*file, *json); };
+  return [file, design, json]() {
+    const std::string f = !design->empty() ? *design : !file->empty() ? *file : tv::default_design_file().string();
+    return run_design(f, *json);
+  };
 }
 
 THETAD_REGISTER_COMMAND("design", setup);

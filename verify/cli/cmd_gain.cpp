@@ -1,7 +1,9 @@
-// `thetad gain FILE --time T [state options] [--json]`
+// `thetad gain [--design FILE | FILE] --time T [state options] [--json]`
 //
 // Evaluates the theta-D gain P(x,t) (Eq. 34) and torque u (Eq. 33) of a design file at one
-// state of the RLV model, next to the online SDRE's P and u (same Q, G, model).
+// state of the RLV model, next to the online SDRE's P and u (same Q, G, model). The design
+// is `--design FILE` (or the positional FILE, kept for compatibility; not both), default
+// data/designs/rlv_ascent.toml.
 // State options (defaults 0):
 //   --attitude-deg PHI,THETA,PSI   sensed attitude (3-2-1, deg); default: x0 of the design
 //   --command-deg PHI,THETA,PSI    commanded attitude (deg); default: the sensed attitude
@@ -10,9 +12,12 @@
 //   --inertia IXX,IYY,IZZ,IXZ      inertia (kg m^2, I = [Ixx 0 -Ixz; 0 Iyy 0; -Ixz 0 Izz]);
 //                                  default: the nominal vehicle's inertia at burn time T
 //                                  (data/vehicle/x33_synthetic.toml)
-// The error angles e come from the error rotation (rlv_error_angles); x = [int e, omega, e].
-// --json keys: x, error_angles_rad, inertia, status_theta_d, status_sdre, P_theta_d, P_sdre,
-// u_theta_d, u_sdre, relative_difference_P, relative_difference_u, T_norms.
+// The error angles e are those of the design's formulation ([model] attitude_error:
+// rlv_attitude_error, thetad/rlv_model.hpp), and the model's S is set from the same
+// attitude (RlvAttitudeModel::set_attitude); x = [int e, omega, e].
+// --json keys: file, design (path, label, fingerprint, attitude_error), time, x, error_angles_rad,
+// inertia, status_theta_d, status_sdre, P_theta_d, P_sdre, u_theta_d, u_sdre,
+// relative_difference_P, relative_difference_u, T_norms.
 // Writes nothing to disk. Exit codes: 0 ok, 2 bad input.
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 false positive in Eigen rcond (CareSolver<9>)
@@ -31,6 +36,7 @@
 #include "thetad/reference/sdre.hpp"
 #include "thetad/rlv_model.hpp"
 #include "thetad/theta_d.hpp"
+#include "thetad/verify/campaign.hpp"
 #include "thetad/verify/design_file.hpp"
 #include "thetad/verify/simulation.hpp"
 #include "thetad/verify/vehicle.hpp"
@@ -41,7 +47,8 @@ namespace tv = thetad::verify;
 constexpr double kDegToRad = std::numbers::pi / 180.0;
 
 struct GainArgs {
-  std::string file;
+  std::string file;    // positional FILE
+  std::string design;  // --design FILE
   double time = 0.0;
   std::vector<double> attitude_deg, command_deg, rates_deg_s, integral_error, inertia;
   bool json = false;
@@ -69,9 +76,12 @@ Eigen::Vector3d vec3(const std::vector<double>& v, const Eigen::Vector3d& dflt, 
 int run_gain(const GainArgs& a) {
   using namespace thetad::cli;
   tv::DesignFile f;
+  tv::DesignInfo info;
   Eigen::Matrix3d I;
+  const std::string file = !a.design.empty() ? a.design : !a.file.empty() ? a.file : tv::default_design_file().string();
   try {
-    f = tv::load_design_file(a.file);
+    info = tv::describe_design(file);
+    f = tv::load_design_file(file);
     if (a.inertia.empty()) {
       const tv::Vehicle v = tv::load_vehicle();
       I = v.inertia(std::clamp(a.time, 0.0, v.tau_meco_s));
@@ -89,14 +99,14 @@ int run_gain(const GainArgs& a) {
   const Eigen::Vector3d cmd = vec3(a.command_deg, sensed, kDegToRad);
   const Eigen::Vector3d w = vec3(a.rates_deg_s, Eigen::Vector3d::Zero(), kDegToRad);
   const Eigen::Vector3d ie = vec3(a.integral_error, Eigen::Vector3d::Zero(), 1.0);
-  const Eigen::Vector3d e = thetad::rlv_error_angles(sensed, cmd);
+  const Eigen::Vector3d e = thetad::rlv_error_angles(p.attitude_error, sensed, cmd);
   const auto x = thetad::rlv_state(ie, w, e);
 
   thetad::ThetaDController<thetad::RlvAttitudeModel> td(f.make_model(), f.make_design());
   thetad::reference::SdreController<thetad::RlvAttitudeModel> sdre(f.make_model(), f.make_design());
   for (thetad::RlvAttitudeModel* m : {&td.model(), &sdre.model()}) {
     m->set_inertia(I);
-    m->set_sensed_attitude(sensed);
+    (void)m->set_attitude(sensed, cmd);  // e of the design's formulation (= e above) and S's attitude
   }
   thetad::RlvAttitudeModel::StateMatrix Pt, Ps;
   Eigen::Vector3d ut, us;
@@ -111,7 +121,8 @@ int run_gain(const GainArgs& a) {
 
   if (a.json) {
     nlohmann::json j;
-    j["file"] = a.file;
+    j["file"] = file;
+    j["design"] = tv::to_json(info);
     j["time"] = a.time;
     j["x"] = vec(x);
     j["error_angles_rad"] = vec(e);
@@ -128,6 +139,7 @@ int run_gain(const GainArgs& a) {
     std::cout << j.dump(2) << '\n';
     return kExitOk;
   }
+  std::cout << fmt::format("design {} ({}, {}): {}\n", info.label, info.attitude_error, info.fingerprint, file);
   std::cout << fmt::format("t = {} s, x = [{:.6g}]\n", a.time, fmt::join(vec(x), ", "));
   std::cout << fmt::format("theta-D ({}): u = [{:.6g}] N m, ||T_i||_F = [{:.4g}]\n", thetad::to_string(st),
                            fmt::join(vec(ut), ", "), fmt::join(tnorms, ", "));
@@ -139,7 +151,9 @@ int run_gain(const GainArgs& a) {
 thetad::cli::Action setup(CLI::App& app) {
   auto a = std::make_shared<GainArgs>();
   CLI::App* sub = app.add_subcommand("gain", "theta-D and SDRE gain P and torque u at one state of a design's model");
-  sub->add_option("file", a->file, "Design file (.toml)")->required();
+  CLI::Option* pos = sub->add_option("file", a->file, "Design file (.toml); same as --design");
+  sub->add_option("--design", a->design, "Design file (.toml) (default: " THETAD_DATA_DIR "/designs/rlv_ascent.toml)")
+      ->excludes(pos);
   sub->add_option("--time", a->time, "Time t since launch [s] (enters eps_i(t) = 1 - k_i exp(-a_i t))")->required();
   sub->add_option("--attitude-deg", a->attitude_deg, "Sensed attitude PHI,THETA,PSI [deg, 3-2-1] (default: the design's x0)")
       ->expected(3)->delimiter(',');

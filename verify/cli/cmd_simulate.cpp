@@ -1,17 +1,23 @@
-// `thetad simulate SCENARIO --controller thetad|sdre|lqr|pid [--seed S] --out DIR [--force]
-//                  [--compare-sdre] [--timing] [--delay 0|1]`
+// `thetad simulate SCENARIO --controller thetad|sdre|lqr|pid [--design FILE] [--seed S] --out DIR
+//                  [--force] [--compare-sdre] [--timing] [--delay 0|1]`
 //
 // Flies one scenario (a catalog id such as S01, or the path of a scenario file) and
 // writes DIR/metrics.json (deterministic for a given seed: no timing) and
-// DIR/history.csv. Refuses a non-empty DIR unless --force.
+// DIR/history.csv. Refuses a non-empty DIR unless --force. theta-D, LQR and SDRE (and
+// the --compare-sdre shadow) fly the design FILE (default data/designs/rlv_ascent.toml);
+// metrics.json records it under "design" (path, label, fingerprint, attitude_error;
+// null for PID, which flies no theta-D design).
 // Exit codes: 0 all criteria passed, 1 a criterion failed, 2 bad input (nothing written).
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "command.hpp"
 #include "thetad/verify/atomic_file.hpp"
+#include "thetad/verify/campaign.hpp"
+#include "thetad/verify/design_file.hpp"
 #include "thetad/verify/simulation.hpp"
 
 namespace {
@@ -21,6 +27,7 @@ namespace tv = thetad::verify;
 struct SimulateArgs {
   std::string scenario;
   std::string controller = "thetad";
+  std::string design;
   unsigned long long seed = 1;
   std::string out;
   bool force = false;
@@ -33,9 +40,17 @@ int run_simulate(const SimulateArgs& a) {
   using namespace thetad::cli;
   tv::Scenario sc;
   tv::RunOptions opt;
+  std::optional<tv::DesignInfo> design;  // the design flown; none for PID
   try {
     sc = tv::resolve_scenario(a.scenario);
     opt.controller = tv::parse_controller(a.controller);
+    // An explicit --design is validated even for PID (bad input is never ignored).
+    const fs::path file = a.design.empty() ? tv::default_design_file() : fs::path(a.design);
+    if (!a.design.empty() || opt.controller != tv::ControllerKind::Pid) {
+      const tv::DesignInfo d = tv::describe_design(file);
+      if (opt.controller != tv::ControllerKind::Pid) design = d;
+    }
+    opt.design_file = file;
   } catch (const tv::InputError& e) {
     std::cerr << "thetad simulate: " << e.what() << '\n';
     return kExitBadInput;
@@ -63,11 +78,19 @@ int run_simulate(const SimulateArgs& a) {
     return kExitBadInput;
   }
   fs::create_directories(out);
-  tv::write_file_atomic(out / "metrics.json", tv::dump_json(tv::to_json(r, a.timing)));
+  nlohmann::json metrics = tv::to_json(r, a.timing);
+  metrics["design"] = design ? tv::to_json(*design) : nlohmann::json(nullptr);
+  tv::write_file_atomic(out / "metrics.json", tv::dump_json(metrics));
   tv::write_file_atomic_via(out / "history.csv", [&](const fs::path& tmp) { tv::write_history_csv(r.history, tmp); });
 
   std::cout << fmt::format("{} ({}) with {}: {}\n", sc.id, sc.name, tv::to_string(opt.controller),
                            r.passed ? "PASS" : "FAIL");
+  if (design) {
+    std::cout << fmt::format("  design {} ({}, {}): {}\n", design->label, design->attitude_error, design->fingerprint,
+                             design->file.string());
+  } else {
+    std::cout << "  design: none (PID flies no theta-D design)\n";
+  }
   for (const auto& c : r.criteria) {
     std::cout << fmt::format("  {:<28} {:>12.4g}  limit {:>10.4g}  {}\n", c.name, c.value, c.limit,
                              c.passed ? "ok" : "FAILED");
@@ -82,6 +105,9 @@ thetad::cli::Action setup(CLI::App& app) {
   CLI::App* sub = app.add_subcommand("simulate", "Fly one ascent scenario with one controller");
   sub->add_option("scenario", args->scenario, "Catalog id (S01..S46) or path of a scenario .toml")->required();
   sub->add_option("--controller", args->controller, "thetad | sdre | lqr | pid")->capture_default_str();
+  sub->add_option("--design", args->design,
+                  "theta-D design file flown by thetad, lqr, sdre and the SDRE shadow (default: " THETAD_DATA_DIR
+                  "/designs/rlv_ascent.toml)");
   sub->add_option("--seed", args->seed, "Seed of the dispersion and noise generator")->capture_default_str();
   sub->add_option("--out", args->out, "Output directory (metrics.json, history.csv)")->required();
   sub->add_flag("--force", args->force, "Overwrite a non-empty output directory");

@@ -20,6 +20,7 @@
 
 #include "thetad/lapack_backend.hpp"
 #include "thetad/verify/atomic_file.hpp"
+#include "thetad/verify/design_file.hpp"
 #include "thetad/verify/progress.hpp"
 
 namespace thetad::verify {
@@ -39,6 +40,27 @@ std::uint64_t derive_seed(std::uint64_t seed, std::string_view scenario_id, int 
 std::string_view seed_derivation_text() noexcept {
   return "splitmix64 chain: h = sm(seed); h = sm(h ^ byte) for each byte of the scenario ID; "
          "run seed = sm(h ^ run_index); sm(x) = splitmix64 output for state x; same seed for every controller";
+}
+
+// ---------------------------------------------------------------------------
+// Designs
+// ---------------------------------------------------------------------------
+
+DesignInfo describe_design(const fs::path& file) {
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) throw InputError(file.string(), 0, 0, "design file not found");
+  const DesignFile df = load_design_file(file);
+  DesignInfo d;
+  d.file = file.lexically_normal();
+  d.label = file.stem().string();
+  d.fingerprint = df.fingerprint;
+  d.attitude_error = thetad::to_string(df.parameters.attitude_error);
+  return d;
+}
+
+json to_json(const DesignInfo& d) {
+  return {{"path", d.file.string()}, {"label", d.label}, {"fingerprint", d.fingerprint},
+          {"attitude_error", d.attitude_error}};
 }
 
 // ---------------------------------------------------------------------------
@@ -140,6 +162,25 @@ CampaignConfig load_campaign_config(const fs::path& file) {
       if (s == nullptr) toml_fail(file, node.source(), "catalog_dir: expected a string");
       const fs::path p(s->get());
       cfg.catalog_dir = p.is_absolute() ? p : file.parent_path() / p;
+    } else if (key == "designs") {
+      // Paths relative to the campaign file (as catalog_dir); a missing file is an error here,
+      // at the element naming it. The files themselves are parsed by plan_campaign.
+      const auto* arr = node.as_array();
+      if (arr == nullptr || arr->empty()) {
+        toml_fail(file, node.source(), "designs: expected a non-empty list of design file paths");
+      }
+      cfg.designs.clear();
+      for (const auto& el : *arr) {
+        const auto* s = el.as_string();
+        if (s == nullptr) toml_fail(file, el.source(), "designs: expected a string element (a design file path)");
+        const fs::path p(s->get());
+        const fs::path resolved = p.is_absolute() ? p : file.parent_path() / p;
+        std::error_code ec;
+        if (!fs::is_regular_file(resolved, ec)) {
+          toml_fail(file, el.source(), fmt::format("designs: design file '{}' not found ({})", s->get(), resolved.string()));
+        }
+        cfg.designs.push_back(resolved);
+      }
     } else if (key == "description") {
       if (node.as_string() == nullptr) toml_fail(file, node.source(), "description: expected a string");
     } else {
@@ -154,7 +195,7 @@ CampaignConfig load_campaign_config(const fs::path& file) {
 // ---------------------------------------------------------------------------
 
 std::size_t CampaignPlan::total_runs() const noexcept {
-  return scenarios.size() * controllers.size() * static_cast<std::size_t>(config.runs);
+  return scenarios.size() * pairs.size() * static_cast<std::size_t>(config.runs);
 }
 
 namespace {
@@ -247,6 +288,29 @@ CampaignPlan plan_campaign(const CampaignConfig& config) {
     if (!seen.insert(k).second) throw InputError(fmt::format("controllers: '{}' is listed twice", name));
     plan.controllers.push_back(k);
   }
+  // Designs: each loaded and synthesized once here, so that a bad one stops the campaign
+  // before anything is written.
+  const std::vector<fs::path> files = config.designs.empty() ? std::vector<fs::path>{default_design_file()} : config.designs;
+  std::set<std::string> labels;
+  for (const auto& f : files) {
+    DesignInfo d = describe_design(f);
+    if (!labels.insert(d.label).second) {
+      throw InputError(fmt::format("designs: two design files share the label '{}' (the file stem): {}", d.label,
+                                   f.string()));
+    }
+    plan.designs.push_back(std::move(d));
+  }
+  const bool several = plan.designs.size() > 1;
+  for (const auto k : plan.controllers) {
+    if (k == ControllerKind::Pid) {  // flies no theta-D design: once
+      plan.pairs.push_back({k, -1, std::string(to_string(k))});
+      continue;
+    }
+    for (std::size_t d = 0; d < plan.designs.size(); ++d) {
+      plan.pairs.push_back({k, static_cast<int>(d),
+                            several ? fmt::format("{}@{}", to_string(k), plan.designs[d].label) : std::string(to_string(k))});
+    }
+  }
   return plan;
 }
 
@@ -301,8 +365,8 @@ std::string error_trace_csv(const History& history) {
 // Running
 // ---------------------------------------------------------------------------
 
-fs::path run_directory(std::string_view scenario_id, std::string_view controller, int run) {
-  return fs::path("runs") / std::string(scenario_id) / std::string(controller) / fmt::format("{:04d}", run);
+fs::path run_directory(std::string_view scenario_id, std::string_view pair_key, int run) {
+  return fs::path("runs") / std::string(scenario_id) / std::string(pair_key) / fmt::format("{:04d}", run);
 }
 
 std::vector<std::pair<std::string, std::string>> paper_case_ids(const std::vector<Scenario>& scenarios) {
@@ -337,7 +401,11 @@ SummaryConfig summary_config(const CampaignPlan& plan) {
   SummaryConfig sc;
   sc.seed = plan.config.seed;
   sc.runs = plan.config.runs;
-  for (const auto k : plan.controllers) sc.controllers.emplace_back(to_string(k));
+  for (const auto& p : plan.pairs) {
+    sc.controllers.push_back(p.key);
+    sc.pairs.push_back({std::string(to_string(p.controller)), p.design});
+  }
+  for (const auto& d : plan.designs) sc.designs.push_back(to_json(d));
   for (const auto& s : plan.scenarios) sc.scenarios.push_back({s.id, s.name, s.family});
   sc.catalog_dir = plan.config.catalog_dir.lexically_normal().string();
   sc.catalog_fingerprint = plan.catalog_fingerprint;
@@ -350,7 +418,7 @@ SummaryConfig summary_config(const CampaignPlan& plan) {
 
 json plan_to_json(const CampaignPlan& plan) {
   json j;
-  j["schema"] = "thetad.campaign.config/1";
+  j["schema"] = "thetad.campaign.config/2";
   j["seed"] = plan.config.seed;
   j["runs"] = plan.config.runs;
   j["history_runs"] = plan.config.history_runs;
@@ -366,6 +434,14 @@ json plan_to_json(const CampaignPlan& plan) {
   j["lapack"] = lapack_json(loaded_lapack_backend(), true);
   j["controllers"] = json::array();
   for (const auto k : plan.controllers) j["controllers"].push_back(std::string(to_string(k)));
+  j["designs"] = json::array();
+  for (const auto& d : plan.designs) j["designs"].push_back(to_json(d));
+  j["pairs"] = json::array();
+  for (const auto& p : plan.pairs) {
+    j["pairs"].push_back({{"key", p.key},
+                          {"controller", std::string(to_string(p.controller))},
+                          {"design", p.design < 0 ? json(nullptr) : json(plan.designs[static_cast<std::size_t>(p.design)].label)}});
+  }
   j["scenarios"] = json::array();
   for (const auto& s : plan.scenarios) j["scenarios"].push_back({{"id", s.id}, {"name", s.name}, {"family", s.family}});
   return j;
@@ -382,7 +458,7 @@ std::vector<std::string> failed_names(const RunResult& r) {
 
 CampaignOutcome run_campaign(const CampaignPlan& plan, const fs::path& out_dir, const CampaignHooks& hooks) {
   const auto t0 = std::chrono::steady_clock::now();
-  const std::size_t nc = plan.controllers.size();
+  const std::size_t nc = plan.pairs.size();
   const auto nr = static_cast<std::size_t>(plan.config.runs);
   const std::size_t total = plan.total_runs();
   const int jobs = plan.config.jobs > 0 ? plan.config.jobs : omp_get_num_procs();
@@ -401,7 +477,7 @@ CampaignOutcome run_campaign(const CampaignPlan& plan, const fs::path& out_dir, 
   std::vector<std::string> errors(total);
   ProgressBar bar(total, hooks.progress_bar);
 
-  // Task i = (scenario s, controller c, run k) with i = (s * nc + c) * nr + k.
+  // Task i = (scenario s, pair c, run k) with i = (s * nc + c) * nr + k.
   // Dynamic scheduling; every result lands in its own slot, so order is irrelevant.
 #pragma omp parallel for schedule(dynamic, 1) num_threads(jobs)
   for (long i = 0; i < static_cast<long>(total); ++i) {
@@ -410,11 +486,15 @@ CampaignOutcome run_campaign(const CampaignPlan& plan, const fs::path& out_dir, 
     const std::size_t s = ui / (nc * nr), c = (ui / nr) % nc;
     const int k = static_cast<int>(ui % nr);
     const Scenario& sc = plan.scenarios[s];
-    const std::string_view cname = to_string(plan.controllers[c]);
+    const CampaignPair& pair = plan.pairs[c];
+    const std::string_view cname = pair.key;
     try {
       const auto r0 = std::chrono::steady_clock::now();
       RunOptions opt;
-      opt.controller = plan.controllers[c];
+      opt.controller = pair.controller;
+      // PID reads no theta-D design; the design file is left empty (= the default) for it.
+      if (pair.design >= 0) opt.design_file = plan.designs[static_cast<std::size_t>(pair.design)].file;
+      // Independent of the pair: run k of every controller and design flies the same draw.
       opt.seed = derive_seed(plan.config.seed, sc.id, k);
       opt.record_history = true;  // every run: its 1 Hz error trace feeds the Monte Carlo envelopes
       opt.history_rate_hz = plan.config.history_rate_hz;
@@ -430,7 +510,9 @@ CampaignOutcome run_campaign(const CampaignPlan& plan, const fs::path& out_dir, 
       const std::string trace = error_trace_csv(r.history);
       if (!trace.empty()) write_file_atomic(dir / "trace.csv", trace);
       // metrics.json last: its presence marks a finished run.
-      write_file_atomic(dir / "metrics.json", dump_json(to_json(r, false)));
+      json metrics = to_json(r, false);
+      metrics["design"] = pair.design < 0 ? json(nullptr) : to_json(plan.designs[static_cast<std::size_t>(pair.design)]);
+      write_file_atomic(dir / "metrics.json", dump_json(metrics));
 
       RunRecord& rec = records[ui];
       rec.scenario = s;

@@ -165,7 +165,24 @@ std::string md_label_of(const std::string& c) {
   if (c == "pid") return "PID";
   return c;
 }
+// gnuplot enhanced text: '_' and '^' are sub/superscripts; "\_" prints them.
+std::string gp_escape(std::string_view s) {
+  std::string out;
+  for (const char ch : s) {
+    if (ch == '_' || ch == '^' || ch == '@' || ch == '&' || ch == '{' || ch == '}') out += '\\';
+    out += ch;
+  }
+  return out;
+}
 
+// What a column of the campaign is: a controller x design pair (summary.json config.pairs;
+// a /1 summary has plain controller names, one design).
+struct PairLabel {
+  std::string controller;   ///< "thetad", "sdre", "lqr", "pid"
+  std::string design;       ///< design label ("" = none recorded, or PID)
+  std::string formulation;  ///< the design's attitude_error ("" if unknown)
+  int design_index = 0;     ///< position of the design in config.designs (line style)
+};
 std::string quote(const fs::path& p) {
   std::string s = p.string(), out = "'";
   for (const char c : s) {
@@ -248,9 +265,36 @@ struct Campaign {
   fs::path dir;
   json summary;
   json timing;  // null if absent
-  std::vector<std::string> controllers;
+  std::vector<std::string> controllers;  // column keys (controller x design pairs)
+  std::map<std::string, PairLabel> pairs;
+  bool several_designs = false;  // more than one design: labels name the design
   int runs = 0;
   std::vector<json> scenarios;  // summary["scenarios"]
+  [[nodiscard]] PairLabel pair(const std::string& key) const {
+    const auto it = pairs.find(key);
+    return it == pairs.end() ? PairLabel{key, "", "", 0} : it->second;
+  }
+  // "θ-D" with one design; "θ-D @ <design> [<formulation>]" with several; PID never names one.
+  [[nodiscard]] std::string md_label(const std::string& key) const {
+    const PairLabel p = pair(key);
+    std::string s = md_label_of(p.controller);
+    if (several_designs && !p.design.empty()) {
+      s += " @ " + p.design + (p.formulation.empty() ? "" : " [" + p.formulation + "]");
+    }
+    return s;
+  }
+  [[nodiscard]] std::string gp_label(const std::string& key) const {
+    const PairLabel p = pair(key);
+    std::string s = label_of(p.controller);
+    if (several_designs && !p.design.empty()) s += gp_escape(" @ " + p.design);
+    return s;
+  }
+  [[nodiscard]] std::string color(const std::string& key) const { return color_of(pair(key).controller); }
+  // Line style per design: solid, dashed, dotted, dash-dot.
+  [[nodiscard]] std::string dash(const std::string& key) const {
+    static const std::array<const char*, 4> kDash{"1", "2", "3", "4"};
+    return kDash[static_cast<std::size_t>(pair(key).design_index) % kDash.size()];
+  }
   fs::path history(const std::string& sid, const std::string& c, int run = 0) const {
     return dir / run_directory(sid, c, run) / "history.csv";
   }
@@ -320,7 +364,7 @@ std::vector<Figure> case_figures(const Campaign& c, Script& gp, const fs::path& 
       for (const auto& [ctl, h] : hist) {
         std::string sensed = col(h, [a](std::string_view s) { return is_sensed_euler_strict(s, a); });
         if (sensed.empty()) sensed = col(h, [a](std::string_view s) { return is_euler(s, a, false); });
-        if (!sensed.empty()) p.series.push_back({c.history(sid, ctl), t, sensed, label_of(ctl), color_of(ctl), "1", 1.2});
+        if (!sensed.empty()) p.series.push_back({c.history(sid, ctl), t, sensed, c.gp_label(ctl), c.color(ctl), c.dash(ctl), 1.2});
       }
       // Fit the y range to t >= 10 s: at the vertical launch the 3-2-1 roll and yaw
       // angles are ill-defined (pitch 90 deg) and their lift-off swings would flatten the plot.
@@ -362,7 +406,7 @@ std::vector<Figure> case_figures(const Campaign& c, Script& gp, const fs::path& 
       Panel p{fmt::format("{} error", kAxes[a]), "deg", {}, ""};
       for (const auto& [ctl, h] : hist) {
         const std::string e = col(h, [a](std::string_view s) { return is_error(s, a); });
-        if (!e.empty()) p.series.push_back({c.history(sid, ctl), t, e, label_of(ctl), color_of(ctl), "1", 1.2});
+        if (!e.empty()) p.series.push_back({c.history(sid, ctl), t, e, c.gp_label(ctl), c.color(ctl), c.dash(ctl), 1.2});
       }
       if (!p.series.empty()) panels.push_back(std::move(p));
     }
@@ -379,7 +423,7 @@ std::vector<Figure> case_figures(const Campaign& c, Script& gp, const fs::path& 
       Panel p{fmt::format("body rate {} ({})", kRateSym[a], kAxes[a]), "deg/s", {}, ""};
       for (const auto& [ctl, h] : hist) {
         const std::string r = col(h, [a](std::string_view s) { return is_rate(s, a); });
-        if (!r.empty()) p.series.push_back({c.history(sid, ctl), t, r, label_of(ctl), color_of(ctl), "1", 1.2});
+        if (!r.empty()) p.series.push_back({c.history(sid, ctl), t, r, c.gp_label(ctl), c.color(ctl), c.dash(ctl), 1.2});
       }
       if (!p.series.empty()) panels.push_back(std::move(p));
     }
@@ -398,7 +442,7 @@ std::vector<Figure> case_figures(const Campaign& c, Script& gp, const fs::path& 
       Panel p{fmt::format("{} plane torque", kAxes[a]), "N m", {}, ""};
       for (const auto& [ctl, h] : hist) {
         const std::string cmd = col(h, [a](std::string_view s) { return is_torque(s, a, false); });
-        if (!cmd.empty()) p.series.push_back({c.history(sid, ctl), t, cmd, label_of(ctl), color_of(ctl), "1", 1.2});
+        if (!cmd.empty()) p.series.push_back({c.history(sid, ctl), t, cmd, c.gp_label(ctl), c.color(ctl), c.dash(ctl), 1.2});
       }
       if (!p.series.empty()) panels.push_back(std::move(p));
     }
@@ -451,8 +495,7 @@ std::vector<Figure> envelope_figures(const Campaign& c, Script& gp, const fs::pa
       const fs::path file = data / fmt::format("envelope_{}_{}.csv", fam, ctl);
       write_file_atomic(file, text);
       Panel p;
-      p.title = fmt::format("{}: {} runs ({} scenarios x {} runs)", md_label_of(ctl) == "θ-D" ? "{/Symbol q}-D" : md_label_of(ctl),
-                            traces, families[fam].size(), c.runs);
+      p.title = fmt::format("{}: {} runs ({} scenarios x {} runs)", c.gp_label(ctl), traces, families[fam].size(), c.runs);
       p.ylabel = "max |Euler error| [deg]";
       // The band is drawn as a filled curve by a raw plot command (Series is lines only).
       const std::string rel = file.lexically_relative(plots).string();
@@ -461,7 +504,7 @@ std::vector<Figure> envelope_figures(const Campaign& c, Script& gp, const fs::pa
           "plot '{0}' using 1:2:4 with filledcurves lc rgb '{1}' title 'min-max', \\\n"
           "     '{0}' using 1:3 with lines lw 2 lc rgb '{1}' title 'median', \\\n"
           "     2 with lines dt 2 lc rgb '#000000' title '2 deg', 4 with lines dt 3 lc rgb '#000000' title '4 deg'\n",
-          rel, color_of(ctl));
+          rel, c.color(ctl));
       panels.push_back(std::move(p));
     }
     if (panels.empty()) {
@@ -490,11 +533,17 @@ std::vector<Figure> envelope_figures(const Campaign& c, Script& gp, const fs::pa
 }
 
 // theta-D vs SDRE agreement along the paper's cases (theta-D run 0 with an SDRE shadow).
+// `td` is the theta-D column (a pair key); with several designs the figures and their data
+// files are named after its design (suffix "_<design label>") and the captions say which.
 std::vector<Figure> agreement_figures(const Campaign& c, Script& gp, const fs::path& plots,
                                       const std::vector<std::pair<std::string, std::string>>& cases,
-                                      std::vector<std::string>& notes) {
+                                      const std::string& td, std::vector<std::string>& notes) {
   std::vector<Figure> figs;
-  if (std::find(c.controllers.begin(), c.controllers.end(), "thetad") == c.controllers.end()) return figs;
+  const PairLabel pl = c.pair(td);
+  const bool named = c.several_designs && !pl.design.empty();
+  const std::string suffix = named ? "_" + pl.design : std::string();
+  const std::string md_design = named ? fmt::format(" (design {})", c.md_label(td)) : std::string();
+  const std::string gp_design = named ? gp_escape(fmt::format(" (design {})", pl.design)) : std::string();
   static const std::array<const char*, 3> kCaseColors{"#0072B2", "#D55E00", "#009E73"};
   Panel diff{"relative control difference ||u_{/Symbol q}-D - u_{SDRE}|| / ||u_{SDRE}||", "ratio", {}, "set logscale y\n"};
   Panel sig{"{/Symbol s}_{max}(P): {/Symbol q}-D (solid) and SDRE (dashed)", "{/Symbol s}_{max}(P)", {}, "set logscale y\n"};
@@ -502,14 +551,14 @@ std::vector<Figure> agreement_figures(const Campaign& c, Script& gp, const fs::p
   if (targets.empty() && !c.scenarios.empty()) targets.emplace_back("", c.scenarios.front()["id"].get<std::string>());
   for (std::size_t i = 0; i < targets.size(); ++i) {
     const std::string& sid = targets[i].second;
-    const auto csv = read_csv(c.history(sid, "thetad"));
+    const auto csv = read_csv(c.history(sid, td));
     if (!csv) continue;
     const int t = csv->find(is_time);
     const int d = csv->find(is_rel_diff);
     const int sp = csv->find([](std::string_view s) { return is_sigma_p(s, false); });
     const int ss = csv->find([](std::string_view s) { return is_sigma_p(s, true); });
     if (t < 0) continue;
-    const fs::path f = c.history(sid, "thetad");
+    const fs::path f = c.history(sid, td);
     const std::string tc = csv->columns[static_cast<std::size_t>(t)];
     const std::string color = kCaseColors[i % 3];
     if (d >= 0) diff.series.push_back({f, tc, csv->columns[static_cast<std::size_t>(d)], sid, color, "1", 1.2});
@@ -520,8 +569,8 @@ std::vector<Figure> agreement_figures(const Campaign& c, Script& gp, const fs::p
   if (!diff.series.empty()) panels.push_back(diff);
   if (!sig.series.empty()) panels.push_back(sig);
   if (sig.series.empty()) {
-    notes.push_back("theta-D vs SDRE agreement: the theta-D histories carry no sigma_max(P) columns; "
-                    "sigma_max(P) not plotted");
+    notes.push_back(fmt::format("theta-D vs SDRE agreement{}: the theta-D histories carry no sigma_max(P) columns; "
+                                "sigma_max(P) not plotted", md_design));
   }
   if (diff.series.empty()) {
     // Per-scenario summary from the run-0 metrics (the SDRE shadow flies with run 0 of theta-D).
@@ -529,7 +578,7 @@ std::vector<Figure> agreement_figures(const Campaign& c, Script& gp, const fs::p
     int n = 0;
     for (const auto& sc : c.scenarios) {
       const std::string sid = sc["id"].get<std::string>();
-      const fs::path mf = c.dir / run_directory(sid, "thetad", 0) / "metrics.json";
+      const fs::path mf = c.dir / run_directory(sid, td, 0) / "metrics.json";
       if (!fs::is_regular_file(mf)) continue;
       json m;
       try {
@@ -542,31 +591,33 @@ std::vector<Figure> agreement_figures(const Campaign& c, Script& gp, const fs::p
                           std::max(1e-12, m.value("control_rel_diff_rms", 0.0)));
     }
     if (n == 0) {
-      notes.push_back("theta-D vs SDRE agreement: no SDRE comparison in the theta-D runs; figure skipped");
+      notes.push_back(fmt::format("theta-D vs SDRE agreement{}: no SDRE comparison in the theta-D runs; figure skipped",
+                                  md_design));
       if (panels.empty()) return figs;
     } else {
-      const fs::path file = plots / "data" / "thetad_vs_sdre_per_scenario.csv";
+      const fs::path file = plots / "data" / fmt::format("thetad_vs_sdre_per_scenario{}.csv", suffix);
       write_file_atomic(file, text);
-      const fs::path png = plots / "thetad_vs_sdre.png";
+      const fs::path png = plots / fmt::format("thetad_vs_sdre{}.png", suffix);
       gp.raw(fmt::format(
           "\nset terminal {} size {},500 enhanced font 'Sans,10'\nset output {}\n"
           "set title '{{/Symbol q}}-D vs SDRE: relative control difference ||u_{{/Symbol q}}-D - u_{{SDRE}}|| / ||u_{{SDRE}}|| "
-          "along run 0 (SDRE shadow on the {{/Symbol q}}-D state)'\n"
+          "along run 0 (SDRE shadow on the {{/Symbol q}}-D state){}'\n"
           "set ylabel 'relative difference'\nunset xlabel\nset logscale y\nset style fill solid 0.7\nset boxwidth 0.4\n"
           "set xrange [-0.6:{}]\nset xtics rotate by -60 font ',8'\nset key top left\n"
           "plot '{}' using ($1-0.2):3:xtic(2) with boxes lc rgb '#0072B2' title 'max over the flight', \\\n"
           "     '' using ($1+0.2):4 with boxes lc rgb '#D55E00' title 'rms'\n"
           "unset logscale y\nset style fill empty\nset xrange [*:*]\nset xtics norotate font ''\nset xtics auto\n"
           "set key outside right top\nset output\n",
-          gp.terminal(), std::max(900, 40 * n + 200), quote(png.filename()), n - 0.4,
+          gp.terminal(), std::max(900, 40 * n + 200), quote(png.filename()), gp_design, n - 0.4,
           file.lexically_relative(plots).string()));
-      figs.push_back({"θ-D vs SDRE agreement (paper Appendix): relative control difference per scenario", png});
+      figs.push_back({"θ-D vs SDRE agreement (paper Appendix): relative control difference per scenario" + md_design, png});
       if (panels.empty()) return figs;
     }
   }
-  const fs::path png = plots / (figs.empty() ? "thetad_vs_sdre.png" : "thetad_vs_sdre_histories.png");
-  gp.figure(png, "{/Symbol q}-D vs SDRE along the trajectory (SDRE shadow on the {/Symbol q}-D run)", panels);
-  figs.push_back({"θ-D vs SDRE agreement (paper Appendix): relative control difference and σmax(P)", png});
+  const fs::path png =
+      plots / fmt::format("{}{}.png", figs.empty() ? "thetad_vs_sdre" : "thetad_vs_sdre_histories", suffix);
+  gp.figure(png, "{/Symbol q}-D vs SDRE along the trajectory (SDRE shadow on the {/Symbol q}-D run)" + gp_design, panels);
+  figs.push_back({"θ-D vs SDRE agreement (paper Appendix): relative control difference and σmax(P)" + md_design, png});
   return figs;
 }
 
@@ -588,7 +639,7 @@ std::vector<Figure> timing_figures(const Campaign& c, Script& gp, const fs::path
     // OS preemption on a shared machine and says little about the controller.
     const double mx = jc.contains("controller_ns_max") && jc["controller_ns_max"]["median"].is_number()
                           ? jc["controller_ns_max"]["median"].get<double>() : med;
-    text += fmt::format("{},{},{:.6g},{:.6g}\n", n++, md_label_of(ctl) == "θ-D" ? "{/Symbol q}-D" : md_label_of(ctl), med, mx);
+    text += fmt::format("{},{},{:.6g},{:.6g}\n", n++, c.gp_label(ctl), med, mx);
   }
   if (n == 0) {
     notes.push_back("timing.json has no controller_ns_mean; time per cycle not plotted");
@@ -601,11 +652,13 @@ std::vector<Figure> timing_figures(const Campaign& c, Script& gp, const fs::path
       "\nset terminal {} size 900,500 enhanced font 'Sans,10'\nset output {}\n"
       "set title 'Controller wall time per 50 Hz cycle, median over runs (includes OS preemption)'\n"
       "set ylabel 'ns per cycle'\nunset xlabel\nset logscale y\nset style fill solid 0.7\nset boxwidth 0.35\n"
-      "set xrange [-0.6:{}]\nset key top left\n"
+      "set xrange [-0.6:{}]\nset key top left\n{}"
       "plot '{}' using ($1-0.18):3:xtic(2) with boxes lc rgb '#0072B2' title 'mean cycle of a run', \\\n"
       "     '' using ($1+0.18):4 with boxes lc rgb '#D55E00' title 'worst cycle of a run'\n"
-      "unset logscale y\nset style fill empty\nset xrange [*:*]\nset xtics auto\nset key outside right top\nset output\n",
-      gp.terminal(), quote(png.filename()), n - 0.4, file.lexically_relative(plots).string()));
+      "unset logscale y\nset style fill empty\nset xrange [*:*]\nset xtics norotate font ''\nset xtics auto\n"
+      "set key outside right top\nset output\n",
+      gp.terminal(), quote(png.filename()), n - 0.4, c.several_designs ? "set xtics rotate by -30 font ',8'\n" : "",
+      file.lexically_relative(plots).string()));
   figs.push_back({"Controllers' wall time per control cycle on this machine", png});
   return figs;
 }
@@ -620,7 +673,7 @@ std::string figures_md(const std::vector<Figure>& figs, const fs::path& dir) {
 
 std::string pass_table_md(const Campaign& c) {
   std::string s = "| scenario | name | family |";
-  for (const auto& ctl : c.controllers) s += fmt::format(" {} |", md_label_of(ctl));
+  for (const auto& ctl : c.controllers) s += fmt::format(" {} |", c.md_label(ctl));
   s += " best max Euler error |\n|---|---|---|";
   for (std::size_t i = 0; i < c.controllers.size(); ++i) s += "---|";
   s += "---|\n";
@@ -644,7 +697,7 @@ std::string pass_table_md(const Campaign& c) {
     std::string best = "n/a";
     if (sc.contains("best") && sc["best"].contains("max_euler_error_deg")) {
       std::vector<std::string> names;
-      for (const auto& b : sc["best"]["max_euler_error_deg"]) names.push_back(md_label_of(b.get<std::string>()));
+      for (const auto& b : sc["best"]["max_euler_error_deg"]) names.push_back(c.md_label(b.get<std::string>()));
       best = fmt::format("{}", fmt::join(names, ", "));
     }
     s += " " + best + " |\n";
@@ -661,7 +714,7 @@ std::string worst_table_md(const Campaign& c) {
       {"torque_variation_Nm_per_s.pitch", "pitch torque variation [N m/s]"},
       {"torque_variation_Nm_per_s.yaw", "yaw torque variation [N m/s]"}};
   std::string s = "| metric (worst over all runs) |";
-  for (const auto& ctl : c.controllers) s += fmt::format(" {} |", md_label_of(ctl));
+  for (const auto& ctl : c.controllers) s += fmt::format(" {} |", c.md_label(ctl));
   s += "\n|---|";
   for (std::size_t i = 0; i < c.controllers.size(); ++i) s += "---|";
   s += "\n";
@@ -682,7 +735,7 @@ std::string score_table_md(const Campaign& c) {
                   "|---|---|---|---|---|---|\n";
   for (const auto& ctl : c.controllers) {
     const json& t = c.summary["controllers"][ctl];
-    s += fmt::format("| {} | {} | {} | {:.1f}% | {}/{} | {} |\n", md_label_of(ctl), t["runs"].get<long>(),
+    s += fmt::format("| {} | {} | {} | {:.1f}% | {}/{} | {} |\n", c.md_label(ctl), t["runs"].get<long>(),
                      t["passed"].get<long>(), 100.0 * t["pass_rate"].get<double>(), t["scenarios_all_passed"].get<long>(),
                      c.scenarios.size(), t["metric_wins"].get<long>());
   }
@@ -700,13 +753,58 @@ std::string timing_table_md(const Campaign& c) {
       return m.contains(name) && m[name][field].is_number() ? fmt::format("{:.2f}", m[name][field].get<double>() / 1000.0)
                                                             : std::string("n/a");
     };
-    s += fmt::format("| {} | {} | {} | {} |\n", md_label_of(ctl), us("controller_ns_mean", "median"),
+    s += fmt::format("| {} | {} | {} | {} |\n", c.md_label(ctl), us("controller_ns_mean", "median"),
                      us("controller_ns_max", "median"), fmt_num(jc["simulated_seconds_per_wall_second"], 4));
   }
   s += fmt::format("\nMedians over the runs of each controller; wall-clock times include OS preemption on a "
                    "busy machine (see bench/ for clean per-cycle timings). Campaign wall time {:.1f} s with {} worker threads.\n", c.timing.value("wall_seconds", 0.0),
                    c.timing.value("jobs", 0));
   return s;
+}
+
+// The columns of a summary: config.pairs (schema /2) with each design's formulation; a /1
+// summary has none (plain controller names).
+std::map<std::string, PairLabel> read_pairs(const json& summary) {
+  std::map<std::string, PairLabel> out;
+  const json& cfg = summary.at("config");
+  if (!cfg.contains("pairs")) return out;
+  std::map<std::string, std::pair<std::string, int>> designs;  // label -> (formulation, index)
+  if (cfg.contains("designs")) {
+    int i = 0;
+    for (const auto& d : cfg["designs"]) designs[d.value("label", std::string())] = {d.value("attitude_error", std::string()), i++};
+  }
+  for (const auto& [key, p] : cfg["pairs"].items()) {
+    PairLabel l;
+    l.controller = p.value("controller", key);
+    if (p.contains("design") && p["design"].is_string()) {
+      l.design = p["design"].get<std::string>();
+      const auto it = designs.find(l.design);
+      if (it != designs.end()) {
+        l.formulation = it->second.first;
+        l.design_index = it->second.second;
+      }
+    }
+    out[key] = l;
+  }
+  return out;
+}
+
+std::string designs_md(const Campaign& c) {
+  const json& cfg = c.summary["config"];
+  if (!cfg.contains("designs") || cfg["designs"].empty()) return {};
+  std::string s = "## Designs\n\n| design | attitude error formulation | file | fingerprint |\n|---|---|---|---|\n";
+  for (const auto& d : cfg["designs"]) {
+    s += fmt::format("| {} | {} | `{}` | `{}` |\n", d.value("label", std::string()), d.value("attitude_error", std::string()),
+                     d.value("path", std::string()), d.value("fingerprint", std::string()));
+  }
+  if (c.several_designs) {
+    s += "\nθ-D, SDRE and LQR fly once per design (columns \"controller @ design [formulation]\"; in the plots "
+         "the line style tells the designs apart: solid, dashed, dotted, dash-dot in the order above); PID "
+         "flies no θ-D design and appears once. Run k of every scenario flies the same dispersion draw for "
+         "every controller and design (the seed depends on the campaign seed, scenario and run only), so the "
+         "columns compare like with like.\n";
+  }
+  return s + "\n";
 }
 
 void run_gnuplot(const fs::path& plots, const std::string& script) {
@@ -745,14 +843,17 @@ ReportResult write_report(const fs::path& dir) {
   Campaign c;
   c.dir = dir;
   c.summary = read_json(summary_file);
-  if (c.summary.value("schema", std::string()) != "thetad.campaign.summary/1") {
-    throw InputError(summary_file.string(), 0, 0, "unknown schema (expected thetad.campaign.summary/1)");
+  const std::string schema = c.summary.value("schema", std::string());
+  if (schema != "thetad.campaign.summary/1" && schema != "thetad.campaign.summary/2") {
+    throw InputError(summary_file.string(), 0, 0, "unknown schema (expected thetad.campaign.summary/1 or /2)");
   }
   if (fs::is_regular_file(dir / "timing.json")) c.timing = read_json(dir / "timing.json");
   try {
     c.controllers = c.summary.at("config").at("controllers").get<std::vector<std::string>>();
     c.runs = c.summary.at("config").at("runs").get<int>();
     for (const auto& s : c.summary.at("scenarios")) c.scenarios.push_back(s);
+    c.pairs = read_pairs(c.summary);
+    c.several_designs = c.summary["config"].contains("designs") && c.summary["config"]["designs"].size() > 1;
   } catch (const json::exception& e) {
     throw InputError(summary_file.string(), 0, 0, std::string("malformed summary: ") + e.what());
   }
@@ -775,9 +876,13 @@ ReportResult write_report(const fs::path& dir) {
   if (cases.empty()) cases_md = "None of the paper's three cases is in this campaign.\n\n";
 
   const auto env = envelope_figures(c, gp, plots, result.notes);
-  const auto agree = agreement_figures(c, gp, plots, cases, result.notes);
+  std::vector<Figure> agree;
+  for (const auto& ctl : c.controllers) {
+    if (c.pair(ctl).controller != "thetad") continue;
+    for (auto& f : agreement_figures(c, gp, plots, cases, ctl, result.notes)) agree.push_back(std::move(f));
+  }
   const auto timing = timing_figures(c, gp, plots, result.notes);
-  for (const auto* v : {&env, &agree, &timing}) {
+  for (const std::vector<Figure>* v : std::initializer_list<const std::vector<Figure>*>{&env, &agree, &timing}) {
     for (const auto& f : *v) result.images.push_back(f.png);
   }
   // Remove stale PNGs of a previous report so every image in plots/ is current.
@@ -801,6 +906,7 @@ ReportResult write_report(const fs::path& dir) {
       cfg.value("tool_version", std::string("?")), cfg["seed"].get<std::uint64_t>(), c.runs,
       fmt::join(c.controllers, ", "), c.scenarios.size(), cfg["catalog"].value("dir", std::string()),
       cfg["catalog"].value("fingerprint", std::string()), cfg.value("seed_derivation", std::string()));
+  md += designs_md(c);
   md += "## Scorecard\n\n" + score_table_md(c) + "\n" + worst_table_md(c) + "\n";
   md += "## The paper's three cases\n\nRun 0 of each controller (the same dispersion draw for all), "
         "overlaid as in the paper's Figs. 2-20.\n\n" + cases_md;
@@ -826,7 +932,9 @@ ReportResult write_report(const fs::path& dir) {
 
 std::string format_summary_table(const json& summary, const json& timing) {
   const auto controllers = summary.at("config").at("controllers").get<std::vector<std::string>>();
-  std::string s = fmt::format("{:<8} {:>7} {:>9} {:>14} {:>12} {:>12} {:>13} {:>12}\n", "control", "runs", "pass%",
+  std::size_t w = 8;  // column keys: "thetad", or "thetad@<design label>" with several designs
+  for (const auto& ctl : controllers) w = std::max(w, ctl.size());
+  std::string s = fmt::format("{:<{}} {:>7} {:>9} {:>14} {:>12} {:>12} {:>13} {:>12}\n", "control", w, "runs", "pass%",
                               "max err [deg]", "win [deg]", "rate [dg/s]", "sat time [s]", "us/cycle");
   auto worst = [&](const json& t, const char* m) {
     return t["worst"].contains(m) ? fmt_num(t["worst"][m]["value"], 3) + " " + t["worst"][m]["scenario"].get<std::string>()
@@ -841,7 +949,7 @@ std::string format_summary_table(const json& summary, const json& timing) {
         us = fmt::format("{:.2f}", m["controller_ns_mean"]["median"].get<double>() / 1000.0);
       }
     }
-    s += fmt::format("{:<8} {:>7} {:>8.1f}% {:>14} {:>12} {:>12} {:>13} {:>12}\n", ctl, t["runs"].get<long>(),
+    s += fmt::format("{:<{}} {:>7} {:>8.1f}% {:>14} {:>12} {:>12} {:>13} {:>12}\n", ctl, w, t["runs"].get<long>(),
                      100.0 * t["pass_rate"].get<double>(), worst(t, "max_euler_error_deg"),
                      worst(t, "max_euler_error_window_deg"), worst(t, "max_body_rate_deg_s"),
                      worst(t, "saturation_time_s"), us);

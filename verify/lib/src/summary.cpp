@@ -55,6 +55,33 @@ Stats stats_of(std::vector<double> v) {
 }
 
 std::string hex_seed(std::uint64_t seed) { return fmt::format("{:016x}", seed); }
+
+void check_pairs(const SummaryConfig& config) {
+  if (!config.pairs.empty() && config.pairs.size() != config.controllers.size()) {
+    throw std::invalid_argument("SummaryConfig: pairs must be empty or have one entry per controller");
+  }
+  for (const auto& p : config.pairs) {
+    if (p.design < -1 || p.design >= static_cast<int>(config.designs.size())) {
+      throw std::invalid_argument("SummaryConfig: pairs: design index out of range");
+    }
+  }
+}
+
+// The design of column c: its label (or null), or the whole record (or null).
+json pair_design_label(const SummaryConfig& config, std::size_t c) {
+  if (config.pairs.empty() || config.pairs[c].design < 0) return nullptr;
+  return config.designs[static_cast<std::size_t>(config.pairs[c].design)].value("label", std::string());
+}
+json pair_design_record(const SummaryConfig& config, std::size_t c) {
+  if (config.pairs.empty() || config.pairs[c].design < 0) return nullptr;
+  return config.designs[static_cast<std::size_t>(config.pairs[c].design)];
+}
+// Adds "controller" and "design" to a per-column object (nothing when `pairs` is empty).
+void annotate_pair(const SummaryConfig& config, std::size_t c, json& j, bool full_design) {
+  if (config.pairs.empty()) return;
+  j["controller"] = config.pairs[c].controller;
+  j["design"] = full_design ? pair_design_record(config, c) : pair_design_label(config, c);
+}
 }  // namespace
 
 MetricDirection metric_direction(std::string_view name) {
@@ -115,9 +142,10 @@ json build_summary(const SummaryConfig& config, const std::vector<RunRecord>& re
     slot = &r;
   }
   auto at = [&](std::size_t s, std::size_t c, std::size_t k) { return grid[(s * nc + c) * nr + k]; };
+  check_pairs(config);
 
   json out;
-  out["schema"] = "thetad.campaign.summary/1";
+  out["schema"] = "thetad.campaign.summary/2";
   out["config"] = {{"seed", config.seed},
                    {"runs", config.runs},
                    {"controllers", config.controllers},
@@ -130,6 +158,14 @@ json build_summary(const SummaryConfig& config, const std::vector<RunRecord>& re
   for (const auto& s : config.scenarios) out["config"]["scenarios"].push_back(s.id);
   out["config"]["paper_cases"] = json::object();
   for (const auto& [role, id] : config.paper_cases) out["config"]["paper_cases"][role] = id;
+  if (!config.designs.empty()) out["config"]["designs"] = config.designs;
+  if (!config.pairs.empty()) {
+    json jp = json::object();
+    for (std::size_t c = 0; c < nc; ++c) {
+      jp[config.controllers[c]] = {{"controller", config.pairs[c].controller}, {"design", pair_design_label(config, c)}};
+    }
+    out["config"]["pairs"] = std::move(jp);
+  }
 
   // Per-controller totals accumulated across scenarios.
   struct Totals {
@@ -204,25 +240,33 @@ json build_summary(const SummaryConfig& config, const std::vector<RunRecord>& re
       totals[c].runs += nr;
       totals[c].passed += passed;
       if (passed == nr) ++totals[c].scenarios_all_passed;
+      annotate_pair(config, c, jc, false);
       js["controllers"][config.controllers[c]] = std::move(jc);
     }
     // Side-by-side score: the best controller(s) on each metric, judged on the
-    // worst value over the runs (robustness), and on pass rate.
+    // worst value over the runs (robustness), and on pass rate. A column with a diverged
+    // run is not scored on the other metrics (a diverged run stops early, so its errors
+    // and torques cover less of the flight and would look best) unless every column has one.
+    std::vector<char> eligible(nc, 1);
+    if (const auto it = worst_by_controller.find("diverged"); it != worst_by_controller.end()) {
+      for (std::size_t c = 0; c < nc; ++c) eligible[c] = !(it->second[c] > 0.0) && !std::isnan(it->second[c]) ? 1 : 0;
+      if (std::none_of(eligible.begin(), eligible.end(), [](char e) { return e != 0; })) eligible.assign(nc, 1);
+    }
     json score = json::object();
-    auto best_of = [&](const std::vector<double>& v, bool higher_better) {
+    auto best_of = [&](const std::vector<double>& v, bool higher_better, bool all) {
       json best = json::array();
       double ref = higher_better ? -std::numeric_limits<double>::infinity() : std::numeric_limits<double>::infinity();
       for (std::size_t c = 0; c < nc; ++c) {
-        if (!std::isfinite(v[c])) continue;
+        if (!std::isfinite(v[c]) || (!all && !eligible[c])) continue;
         if (higher_better ? v[c] > ref : v[c] < ref) ref = v[c];
       }
       for (std::size_t c = 0; c < nc; ++c) {
-        if (std::isfinite(v[c]) && v[c] == ref) best.push_back(config.controllers[c]);
+        if (std::isfinite(v[c]) && (all || eligible[c]) && v[c] == ref) best.push_back(config.controllers[c]);
       }
       return best;
     };
-    score["pass_rate"] = best_of(pass_rates, true);
-    for (const auto& [name, v] : worst_by_controller) score[name] = best_of(v, false);
+    score["pass_rate"] = best_of(pass_rates, true, true);
+    for (const auto& [name, v] : worst_by_controller) score[name] = best_of(v, false, name == "diverged");
     for (const auto& [name, best] : score.items()) {
       if (name == "pass_rate") continue;
       for (const auto& b : best) {
@@ -246,6 +290,7 @@ json build_summary(const SummaryConfig& config, const std::vector<RunRecord>& re
                                  {"scenarios_all_passed", t.scenarios_all_passed},
                                  {"metric_wins", t.wins},
                                  {"worst", std::move(w)}};
+    annotate_pair(config, c, jt[config.controllers[c]], true);
   }
   out["controllers"] = std::move(jt);
   json jd = json::object();
@@ -262,6 +307,7 @@ json build_timing(const SummaryConfig& config, const std::vector<RunRecord>& rec
     std::size_t runs = 0;
   };
   std::vector<Acc> acc(nc);
+  check_pairs(config);
   for (const auto& r : records) {
     if (r.controller >= nc) throw std::invalid_argument("build_timing: records: controller index out of range");
     Acc& a = acc[r.controller];
@@ -273,7 +319,7 @@ json build_timing(const SummaryConfig& config, const std::vector<RunRecord>& rec
     ++a.runs;
   }
   json out;
-  out["schema"] = "thetad.campaign.timing/1";
+  out["schema"] = "thetad.campaign.timing/2";
   out["note"] = "wall-clock measurements; not reproducible, hence not in summary.json";
   out["jobs"] = jobs;
   out["lapack"] = lapack_json(config.lapack, true);
@@ -293,6 +339,7 @@ json build_timing(const SummaryConfig& config, const std::vector<RunRecord>& rec
         {"run_wall_seconds", a.wall},
         {"simulated_seconds_per_wall_second", a.wall > 0 ? json(a.sim / a.wall) : json(nullptr)},
         {"metrics", std::move(m)}};
+    annotate_pair(config, c, jc[config.controllers[c]], false);
   }
   out["controllers"] = std::move(jc);
   return out;

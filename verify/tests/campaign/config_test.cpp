@@ -120,3 +120,68 @@ TEST(CampaignPlan, UnknownIdsAndDuplicatesAreInputErrors) {
   c.controllers = {"pid", "PID"};
   EXPECT_THROW((void)tv::plan_campaign(c), tv::InputError);
 }
+
+// ---------------------------------------------------------------------------
+// designs (issue 11, item 2)
+// ---------------------------------------------------------------------------
+
+TEST(CampaignConfig, DesignsAreRelativeToTheCampaignFileAndDefaultToOne) {
+  const fs::path data = fs::path(THETAD_SOURCE_DIR) / "data";
+  EXPECT_TRUE(tv::load_campaign_config(data / "campaigns/default.toml").designs.empty());  // = the default design
+  const auto c = tv::load_campaign_config(data / "campaigns/formulations.toml");
+  ASSERT_EQ(c.designs.size(), 2u);
+  EXPECT_EQ(fs::canonical(c.designs[0]), fs::canonical(data / "designs/rlv_ascent.toml"));
+  EXPECT_EQ(fs::canonical(c.designs[1]), fs::canonical(data / "designs/rlv_ascent_error_rotation.toml"));
+  // Same sizing as the default campaign; only the designs differ.
+  const auto d = tv::load_campaign_config(data / "campaigns/default.toml");
+  EXPECT_EQ(c.scenarios, d.scenarios);
+  EXPECT_EQ(c.controllers, d.controllers);
+  EXPECT_EQ(c.runs, d.runs);
+  EXPECT_EQ(c.seed, d.seed);
+}
+
+TEST(CampaignConfig, BadDesignsEntriesNameFileLineAndColumn) {
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {"[campaign]\ndesigns = \"x.toml\"\n", ":2:11:"},
+      {"[campaign]\ndesigns = []\n", ":2:11:"},
+      {"[campaign]\ndesigns = [3]\n", ":2:12:"},
+      {"[campaign]\ndesigns = [\"no_such_design_file.toml\"]\n", ":2:12:"},
+  };
+  for (const auto& [text, where] : cases) {
+    const fs::path p = write_tmp("bad_designs", text);
+    try {
+      (void)tv::load_campaign_config(p);
+      ADD_FAILURE() << "expected InputError for: " << text;
+    } catch (const tv::InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(p.string() + where), std::string::npos) << text << " -> " << what;
+      EXPECT_NE(what.find("designs"), std::string::npos) << what;
+    }
+    fs::remove(p);
+  }
+}
+
+TEST(CampaignPlan, PairsAreControllerTimesDesignWithPidOnce) {
+  const fs::path designs = fs::path(THETAD_SOURCE_DIR) / "data/designs";
+  tv::CampaignConfig c;
+  c.scenarios = {"S01"};
+  c.controllers = {"pid", "thetad", "lqr"};
+  auto plan = tv::plan_campaign(c);  // one design: plain names
+  ASSERT_EQ(plan.designs.size(), 1u);
+  EXPECT_EQ(plan.designs[0].label, "rlv_ascent");
+  std::vector<std::string> keys;
+  for (const auto& p : plan.pairs) keys.push_back(p.key);
+  EXPECT_EQ(keys, (std::vector<std::string>{"pid", "thetad", "lqr"}));
+  c.designs = {designs / "rlv_ascent.toml", designs / "rlv_ascent_error_rotation.toml"};
+  plan = tv::plan_campaign(c);
+  keys.clear();
+  for (const auto& p : plan.pairs) keys.push_back(p.key);
+  EXPECT_EQ(keys, (std::vector<std::string>{"pid", "thetad@rlv_ascent", "thetad@rlv_ascent_error_rotation",
+                                            "lqr@rlv_ascent", "lqr@rlv_ascent_error_rotation"}));
+  EXPECT_EQ(plan.pairs[0].design, -1);
+  EXPECT_EQ(plan.total_runs(), 5u);
+  // The two formulations are recorded as such.
+  EXPECT_NE(plan.designs[0].attitude_error, plan.designs[1].attitude_error);
+  c.designs = {designs / "rlv_ascent.toml", designs / "rlv_ascent.toml"};
+  EXPECT_THROW((void)tv::plan_campaign(c), tv::InputError);  // same label twice
+}

@@ -147,3 +147,46 @@ TEST(Timing, SimulatedSecondsPerWallSecondPerController) {
   EXPECT_DOUBLE_EQ(t["controllers"]["thetad"]["metrics"]["controller_ns_mean"]["median"].get<double>(), 1000.0);
   EXPECT_EQ(t["jobs"], 2);
 }
+
+TEST(Summary, AColumnWithADivergedRunIsNotScoredOnItsShortenedMetrics) {
+  // theta-D's run 0 of S01 diverged early: its errors (0.1 deg) look smaller than PID's.
+  auto records = grid(2);
+  for (auto& r : records) {
+    if (r.scenario == 0 && r.controller == 0 && r.run == 0) {
+      r.metrics["diverged"] = true;
+      r.metrics["max_euler_error_deg"] = 0.1;
+      r.passed = false;
+    }
+  }
+  auto s = tv::build_summary(two_by_two(2), records);
+  EXPECT_EQ(s["scenarios"][0]["best"]["max_euler_error_deg"], json::array({"pid"}));
+  EXPECT_EQ(s["scenarios"][0]["best"]["diverged"], json::array({"pid"}));
+  EXPECT_EQ(s["scenarios"][1]["best"]["max_euler_error_deg"], json::array({"thetad"}));  // S02 unaffected
+  // Both diverged: both are scored again.
+  for (auto& r : records) {
+    if (r.scenario == 0 && r.controller == 1 && r.run == 1) r.metrics["diverged"] = true;
+  }
+  s = tv::build_summary(two_by_two(2), records);
+  EXPECT_EQ(s["scenarios"][0]["best"]["max_euler_error_deg"], json::array({"thetad"}));
+}
+
+TEST(Summary, PairsRecordTheirControllerAndDesign) {
+  auto c = two_by_two(1);
+  c.controllers = {"thetad@a", "pid"};
+  c.designs = {json{{"label", "a"}, {"path", "/x/a.toml"}, {"fingerprint", "fnv1a64:0000000000000001"},
+                    {"attitude_error", "error_rotation"}}};
+  c.pairs = {{"thetad", 0}, {"pid", -1}};
+  const auto s = tv::build_summary(c, grid(1));
+  EXPECT_EQ(s["schema"], "thetad.campaign.summary/2");
+  EXPECT_EQ(s["config"]["designs"], json::array({c.designs[0]}));
+  EXPECT_EQ(s["config"]["pairs"]["thetad@a"], (json{{"controller", "thetad"}, {"design", "a"}}));
+  EXPECT_TRUE(s["config"]["pairs"]["pid"]["design"].is_null());
+  EXPECT_EQ(s["controllers"]["thetad@a"]["design"], c.designs[0]);
+  EXPECT_EQ(s["scenarios"][0]["controllers"]["thetad@a"]["design"], "a");
+  EXPECT_EQ(s["scenarios"][0]["controllers"]["pid"]["controller"], "pid");
+  const auto t = tv::build_timing(c, grid(1), 1.0, 1);
+  EXPECT_EQ(t["schema"], "thetad.campaign.timing/2");
+  EXPECT_EQ(t["controllers"]["thetad@a"]["design"], "a");
+  c.pairs.pop_back();  // not one per column
+  EXPECT_THROW((void)tv::build_summary(c, grid(1)), std::invalid_argument);
+}

@@ -9,7 +9,10 @@
 
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -228,6 +231,68 @@ TEST(CliGain, BadOptionsOrFilesExitTwo) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("--inertia"), std::string::npos);
   EXPECT_EQ(run("gain /nonexistent.toml --time 1").code, 2);
+}
+
+// `--design FILE` (issue 11, item 2): the same option on design, gain, simulate and campaign.
+// The positional FILE of design/gain is kept; both at once is a command-line error.
+std::string fnv1a64_of(const fs::path& file) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : slurp(file)) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
+  }
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+TEST(CliDesignOption, GainFliesTheGivenDesignAndRecordsItsFingerprint) {
+  // The default design with the integral-error weights x4: a different T0, hence P.
+  std::string text = slurp(fs::path(design_path()));
+  const std::string from = "q_diag = [150.0, 150.0, 150.0,";
+  ASSERT_NE(text.find(from), std::string::npos);
+  text.replace(text.find(from), from.size(), "q_diag = [600.0, 600.0, 600.0,");
+  const fs::path alt = write_temp("heavier_integral.toml", text);
+  const std::string state = " --time 60 --attitude-deg 1,80,2 --command-deg 0,81,0 --rates-deg-s 0.5,-0.3,0.2 --json";
+  const CliRun a = run("gain --design " + design_path() + state);
+  const CliRun b = run("gain --design " + alt.string() + state);
+  const CliRun pos = run("gain " + design_path() + state);
+  const CliRun dflt = run("gain" + state);
+  ASSERT_EQ(a.code, 0) << a.err;
+  ASSERT_EQ(b.code, 0) << b.err;
+  ASSERT_EQ(pos.code, 0) << pos.err;
+  ASSERT_EQ(dflt.code, 0) << dflt.err;
+  const auto ja = nlohmann::json::parse(a.out), jb = nlohmann::json::parse(b.out), jp = nlohmann::json::parse(pos.out),
+             jd = nlohmann::json::parse(dflt.out);
+  EXPECT_EQ(ja["design"]["fingerprint"], fnv1a64_of(design_path()));
+  EXPECT_EQ(jb["design"]["fingerprint"], fnv1a64_of(alt));
+  EXPECT_EQ(jb["design"]["label"], "heavier_integral");
+  EXPECT_EQ(ja["P_theta_d"], jp["P_theta_d"]);  // --design and the positional FILE agree
+  EXPECT_EQ(ja["P_theta_d"], jd["P_theta_d"]);  // the default is data/designs/rlv_ascent.toml
+  EXPECT_EQ(jd["design"]["fingerprint"], fnv1a64_of(design_path()));
+  // The x-block of the integral-error rows of P scales with Q: the designs differ there.
+  double diff = 0.0, scale = 0.0;
+  for (std::size_t i = 0; i < 9; ++i) {
+    for (std::size_t k = 0; k < 9; ++k) {
+      diff = std::max(diff, std::abs(ja["P_theta_d"][i][k].get<double>() - jb["P_theta_d"][i][k].get<double>()));
+      scale = std::max(scale, std::abs(ja["P_theta_d"][i][k].get<double>()));
+    }
+  }
+  EXPECT_GT(diff, 1e-3 * scale) << "the two designs gave the same P: --design not honoured";
+  EXPECT_NE(ja["u_theta_d"], jb["u_theta_d"]);
+}
+
+TEST(CliDesignOption, DesignCommandTakesTheOptionTooAndRejectsBoth) {
+  const CliRun a = run("design --design " + design_path() + " --json");
+  const CliRun b = run("design " + design_path() + " --json");
+  ASSERT_EQ(a.code, 0) << a.err;
+  EXPECT_EQ(a.out, b.out);
+  EXPECT_EQ(run("design " + design_path() + " --design " + design_path()).code, 2);
+  EXPECT_EQ(run("gain " + design_path() + " --design " + design_path() + " --time 1").code, 2);
+  const CliRun missing = run("gain --design /nonexistent/design.toml --time 1");
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("/nonexistent/design.toml"), std::string::npos) << missing.err;
+  EXPECT_TRUE(missing.out.empty());
 }
 
 }  // namespace

@@ -4,7 +4,10 @@
 //
 // Output layout of a campaign directory DIR (see verify/README.md):
 //   DIR/campaign.json                               resolved configuration (written first)
-//   DIR/runs/<scenario>/<controller>/<run>/metrics.json   every finished run (last file of a run)
+//   DIR/runs/<scenario>/<pair>/<run>/metrics.json   every finished run (last file of a run);
+//                                                   <pair> = the controller ("thetad") when one design
+//                                                   is flown, "<controller>@<design label>" otherwise
+//                                                   ("pid" always: PID flies no theta-D design)
 //   DIR/runs/<scenario>/<controller>/<run>/trace.csv      1 Hz max |Euler error| per axis (every run)
 //   DIR/runs/<scenario>/<controller>/<run>/history.csv    full history (runs < history_runs only)
 //   DIR/summary.json, DIR/timing.json               only when every run finished
@@ -47,6 +50,22 @@ namespace thetad::verify {
 /// The text of the rule above, echoed in summary.json.
 [[nodiscard]] std::string_view seed_derivation_text() noexcept;
 
+/// A theta-D design file as a campaign or `thetad simulate` records it.
+struct DesignInfo {
+  std::filesystem::path file;  ///< the file (as resolved: relative to the campaign file, or as given)
+  std::string label;           ///< short label: the file's stem ("rlv_ascent")
+  std::string fingerprint;     ///< DesignFile::fingerprint, "fnv1a64:<16 hex>" over the file's bytes
+  std::string attitude_error;  ///< the design's formulation, to_string(AttitudeError)
+};
+
+/// Loads and validates `file` (load_design_file: parse, synthesis) and describes it.
+/// Throws InputError (file:line:column inside the design file; a missing file names it).
+[[nodiscard]] DesignInfo describe_design(const std::filesystem::path& file);
+
+/// {"path", "label", "fingerprint", "attitude_error"} (keys sorted), as summary.json,
+/// timing.json and metrics.json record a design.
+[[nodiscard]] nlohmann::json to_json(const DesignInfo& d);
+
 /// Campaign settings: from a TOML file (load_campaign_config), then the command line.
 struct CampaignConfig {
   std::filesystem::path catalog_dir;        ///< "" = default_catalog_dir()
@@ -61,6 +80,9 @@ struct CampaignConfig {
   std::vector<std::string> history_scenarios{"all"};
   double history_rate_hz = 10.0; ///< rate of history.csv and of the samples behind trace.csv
   bool compare_with_sdre = true; ///< theta-D runs with history also fly an SDRE shadow
+  /// theta-D design files flown side by side; empty = {default_design_file()}. theta-D,
+  /// LQR and SDRE (and the SDRE shadow) fly once per design, PID once (it uses none).
+  std::vector<std::filesystem::path> designs;
   /// Throws InputError naming the setting and the violated condition.
   void validate() const;
 };
@@ -68,21 +90,34 @@ struct CampaignConfig {
 /// Reads a campaign TOML file: a [campaign] table with the keys of CampaignConfig
 /// (scenarios = "all" or a list of IDs, controllers, runs, seed, jobs,
 /// history_runs, history_scenarios ("all", "paper" or a list of IDs),
-/// history_rate_hz, compare_with_sdre, catalog_dir relative to the file). Unknown keys and wrong types throw InputError with file:line:column.
+/// history_rate_hz, compare_with_sdre, catalog_dir relative to the file, designs = a list of
+/// design files relative to the campaign file). Unknown keys, wrong types and a design file
+/// that does not exist throw InputError with file:line:column (of the key's element).
 [[nodiscard]] CampaignConfig load_campaign_config(const std::filesystem::path& file);
 
-/// A resolved campaign: the scenarios and controllers it flies.
+/// One controller x design pair of a campaign (a column of its tables).
+struct CampaignPair {
+  ControllerKind controller = ControllerKind::ThetaD;
+  int design = -1;   ///< index into CampaignPlan::designs; -1 for PID (design-independent)
+  std::string key;   ///< "thetad" with one design, else "thetad@<label>"; "pid" always
+};
+
+/// A resolved campaign: the scenarios and controller x design pairs it flies.
 struct CampaignPlan {
   CampaignConfig config;
   std::vector<Scenario> scenarios;          ///< in catalog order of the requested IDs
   std::vector<ControllerKind> controllers;  ///< in the requested order
+  std::vector<DesignInfo> designs;          ///< in the requested order (at least one)
+  /// Controller-major: for each controller, one pair per design (PID: one pair).
+  std::vector<CampaignPair> pairs;
   std::vector<char> keep_history;           ///< per scenario: its runs < history_runs keep history.csv
   std::string catalog_fingerprint;          ///< fnv1a64 over the catalog's file names + bytes
   [[nodiscard]] std::size_t total_runs() const noexcept;
 };
 
-/// Loads the catalog and resolves IDs and controller names. Throws InputError for
-/// an unknown scenario ID or controller, a duplicate, or a bad catalog.
+/// Loads the catalog and the design files, resolves IDs and controller names. Throws
+/// InputError for an unknown scenario ID or controller, a duplicate, a bad catalog, a
+/// bad design file, or two designs with the same label (file stem).
 [[nodiscard]] CampaignPlan plan_campaign(const CampaignConfig& config);
 
 /// Outcome of run_campaign.
@@ -113,8 +148,8 @@ struct CampaignHooks {
 [[nodiscard]] CampaignOutcome run_campaign(const CampaignPlan& plan, const std::filesystem::path& out_dir,
                                            const CampaignHooks& hooks = {});
 
-/// The directory of one run: runs/<scenario>/<controller>/<run as 4 digits>.
-[[nodiscard]] std::filesystem::path run_directory(std::string_view scenario_id, std::string_view controller, int run);
+/// The directory of one run: runs/<scenario>/<pair key>/<run as 4 digits>.
+[[nodiscard]] std::filesystem::path run_directory(std::string_view scenario_id, std::string_view pair_key, int run);
 
 /// The paper's three cases among `scenarios` (first match each; steady reference
 /// winds allowed, no dispersions): ("nominal", id) -- a nominal-family scenario

@@ -67,6 +67,8 @@ struct ScenarioInfo {
 struct SummaryConfig {
   std::uint64_t seed = 0;
   int runs = 0;
+  /// The columns of the campaign: controller x design pair keys ("thetad", or
+  /// "thetad@<design label>" when several designs fly; "pid"). RunRecord::controller indexes it.
   std::vector<std::string> controllers;
   std::vector<ScenarioInfo> scenarios;
   std::string catalog_dir;
@@ -79,13 +81,24 @@ struct SummaryConfig {
   std::string seed_derivation;      ///< text description of derive_seed
   /// The paper's cases present: role ("nominal", "elevon_lock", "power_pack_out") -> scenario ID.
   std::vector<std::pair<std::string, std::string>> paper_cases;
+  /// The theta-D design files flown, each as to_json(DesignInfo) (campaign.hpp: path, label,
+  /// fingerprint, attitude_error). Empty: no design information is recorded.
+  std::vector<nlohmann::json> designs;
+  /// What each entry of `controllers` is: the controller's name and the index into `designs`
+  /// of the design it flew (-1: none, PID). Empty, or one entry per controller.
+  struct Pair {
+    std::string controller;
+    int design = -1;
+  };
+  std::vector<Pair> pairs;
 };
 
-/// Builds summary.json (schema "thetad.campaign.summary/1"). `records` must hold
-/// every (scenario, controller, run) exactly once; throws std::invalid_argument otherwise.
+/// Builds summary.json (schema "thetad.campaign.summary/2"; /1 had no design fields).
+/// `records` must hold every (scenario, controller, run) exactly once; throws
+/// std::invalid_argument otherwise (also for `pairs` not matching `controllers`).
 [[nodiscard]] nlohmann::json build_summary(const SummaryConfig& config, const std::vector<RunRecord>& records);
 
-/// Builds timing.json (schema "thetad.campaign.timing/1") from the timing
+/// Builds timing.json (schema "thetad.campaign.timing/2"; /1 had no design fields) from the timing
 /// metrics of the records plus the campaign's wall time and simulated time.
 [[nodiscard]] nlohmann::json build_timing(const SummaryConfig& config, const std::vector<RunRecord>& records,
                                           double wall_seconds, int jobs);
