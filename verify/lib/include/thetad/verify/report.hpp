@@ -5,14 +5,16 @@
 // DIR/report.md (written last, atomically). Figures:
 //   - the paper's three cases (nominal, right inboard elevon lock, power-pack-out),
 //     the figure set of its Figs. 2-20: roll/pitch/yaw tracking (commanded vs
-//     sensed), Euler errors, body rates, roll/pitch/yaw torques, with theta-D,
-//     SDRE, LQR and PID overlaid (run 0 of each, the same dispersion draw);
+//     sensed), Euler errors, body rates, roll/pitch/yaw torques, with every
+//     controller x design pair overlaid (run 0 of each, the same dispersion draw;
+//     colour = controller, line style = design);
 //   - Monte Carlo envelopes (min-max band and median) of the max-over-axes Euler
-//     error per scenario family and controller, from every run's trace.csv;
-//   - theta-D vs SDRE agreement (relative control difference, sigma_max(P)) when
-//     the histories carry them;
+//     error per scenario family and pair, from every run's trace.csv;
+//   - theta-D vs SDRE agreement (relative control difference, sigma_max(P)) per
+//     theta-D design, when the histories carry them;
 //   - the controllers' time per cycle (timing.json).
-// Tables: pass rate per controller and scenario, worst cases, side-by-side score.
+// Tables: the designs (label, formulation, file, fingerprint), pass rate per pair and
+// scenario, worst cases, side-by-side score. Reads summary.json schema /1 and /2.
 #pragma once
 
 #include <filesystem>
