@@ -173,8 +173,13 @@ ThetaDDesign<9, 3> DesignFile::make_lqr_design() const {
   return make_rlv_design(p);
 }
 
-std::filesystem::path default_design_file() {
+std::filesystem::path paper_design_file() {
   return std::filesystem::path(THETAD_DATA_DIR) / "designs" / "rlv_ascent.toml";
+}
+
+std::filesystem::path default_design_file() {
+  // the formulation that flies from the vertical launch (design_file.hpp)
+  return std::filesystem::path(THETAD_DATA_DIR) / "designs" / "rlv_ascent_error_rotation.toml";
 }
 
 DesignFile load_design_file(const std::filesystem::path& file) {

@@ -33,11 +33,11 @@ std::string read_text(const std::filesystem::path& file) {
 }
 
 std::filesystem::path error_rotation_file() {
-  return tv::default_design_file().parent_path() / "rlv_ascent_error_rotation.toml";
+  return tv::paper_design_file().parent_path() / "rlv_ascent_error_rotation.toml";
 }
 
 std::string good() {
-  std::ifstream f(tv::default_design_file());
+  std::ifstream f(tv::paper_design_file());
   std::stringstream s;
   s << f.rdbuf();
   return s.str();
@@ -51,12 +51,18 @@ std::size_t key_pos(const std::string& t, const std::string& s) {
   return p + 1;
 }
 
+TEST(DesignFile, DefaultDesignIsTheErrorRotationFile) {
+  EXPECT_EQ(tv::default_design_file(), error_rotation_file());
+  EXPECT_EQ(tv::load_design_file(tv::default_design_file()).parameters.attitude_error,
+            thetad::AttitudeError::ErrorRotation);
+}
+
 TEST(DesignFile, ShippedDesignIsTheRecoveredPaperDesign) {
-  const tv::DesignFile f = tv::load_design_file(tv::default_design_file());
+  const tv::DesignFile f = tv::load_design_file(tv::paper_design_file());
   const thetad::RlvDesignParameters dflt;  // DESIGN §5 values
   EXPECT_EQ(f.model, "rlv_attitude");
   EXPECT_EQ(f.parameters.attitude_error, thetad::AttitudeError::EulerDifference);  // the paper's
-  EXPECT_EQ(f.source, tv::default_design_file().string());
+  EXPECT_EQ(f.source, tv::paper_design_file().string());
   // degrees -> radians in the loader and here: a product and a quotient each, k = 2
   EXPECT_NEAR(f.parameters.attitude0(1), 85.0 * std::numbers::pi / 180.0, tol::bound(2, 85.0 * std::numbers::pi / 180.0));
   EXPECT_EQ(f.parameters.q_diag, dflt.q_diag);
@@ -177,7 +183,7 @@ std::string fnv_here(const std::string& bytes) {
 
 TEST(DesignFile, ShippedErrorRotationDesignHasNoDesignAttitudeAndThePapersWeights) {
   const tv::DesignFile f = tv::load_design_file(error_rotation_file());
-  const tv::DesignFile paper = tv::load_design_file(tv::default_design_file());
+  const tv::DesignFile paper = tv::load_design_file(tv::paper_design_file());
   EXPECT_EQ(f.parameters.attitude_error, thetad::AttitudeError::ErrorRotation);
   EXPECT_STREQ(thetad::to_string(f.parameters.attitude_error), "error_rotation");
   EXPECT_EQ(f.parameters.attitude0, Eigen::Vector3d::Zero());
@@ -189,12 +195,12 @@ TEST(DesignFile, ShippedErrorRotationDesignHasNoDesignAttitudeAndThePapersWeight
 }
 
 TEST(DesignFile, FingerprintIsFnv1a64OfTheFileBytes) {
-  for (const auto& file : {tv::default_design_file(), error_rotation_file()}) {
+  for (const auto& file : {tv::paper_design_file(), error_rotation_file()}) {
     const tv::DesignFile f = tv::load_design_file(file);
     EXPECT_EQ(f.fingerprint, fnv_here(read_text(file))) << file;
     EXPECT_EQ(f.fingerprint.size(), std::string("fnv1a64:").size() + 16);
   }
-  EXPECT_NE(tv::load_design_file(tv::default_design_file()).fingerprint,
+  EXPECT_NE(tv::load_design_file(tv::paper_design_file()).fingerprint,
             tv::load_design_file(error_rotation_file()).fingerprint);
   // one byte more (a trailing newline) is a different fingerprint
   const std::string t = good();

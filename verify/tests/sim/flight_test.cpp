@@ -251,7 +251,9 @@ TEST(Controllers, ChangedDesignFileIsSynthesizedAgain) {
   design.replace(pos, from.size(), to);
   const auto t0 = fs::last_write_time(file);
   std::ofstream(file) << design;
-  fs::last_write_time(file, t0 + std::chrono::seconds(1));  // a later stamp even on a coarse clock
+  // the same size and the same time stamp: only the bytes differ, and the cache is keyed by
+  // their fingerprint (a size/mtime key would return the stale controller here)
+  fs::last_write_time(file, t0);
   ASSERT_TRUE(make_controller(ControllerKind::ThetaD, file, 0.02)->step(in, u2));
   ASSERT_TRUE(make_controller(ControllerKind::ThetaD, file, 0.02)->step(in, u3));
   fs::remove(file);
