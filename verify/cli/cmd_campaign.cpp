@@ -18,6 +18,7 @@
 
 #include "command.hpp"
 #include "thetad/verify/campaign.hpp"
+#include "thetad/verify/design_file.hpp"
 #include "thetad/verify/progress.hpp"
 #include "thetad/verify/report.hpp"
 #include "thetad/verify/simulation.hpp"
@@ -121,7 +122,7 @@ thetad::cli::Action setup_campaign(CLI::App& app) {
   sub->add_option("--catalog", a->catalog, "scenario catalog directory (default: data/scenarios)");
   sub->add_option("--design", a->designs,
                   "theta-D design file; repeat to fly several side by side (replaces the config's `designs`; "
-                  "default: " THETAD_DATA_DIR "/designs/rlv_ascent.toml)")
+                  "default: " + tv::default_design_file().string() + ")")
       ->expected(1)
       ->take_all();
   sub->add_option("--out", a->out, "output directory (created; must be empty unless --force)")->required();

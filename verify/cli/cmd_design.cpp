@@ -1,7 +1,7 @@
 // `thetad design [--design FILE | FILE] [--json]`
 //
 // The design is `--design FILE` (or the positional FILE; not both), default
-// data/designs/rlv_ascent.toml.
+// default_design_file() (design_file.hpp).
 // Validates a theta-D design file (format: data/designs/rlv_ascent.toml header,
 // thetad/verify/design_file.hpp), synthesizes the controller offline and prints T0
 // (Eq. 11), the eigenvalues of Acl = A0 - G0 T0, the conditioning of the Lyapunov
@@ -130,7 +130,7 @@ thetad::cli::Action setup(CLI::App& app) {
   auto json = std::make_shared<bool>(false);
   CLI::App* sub = app.add_subcommand("design", "Validate a theta-D design file and print T0, eig(Acl), conditioning");
   CLI::Option* pos = sub->add_option("file", *file, "Design file (.toml); same as --design");
-  sub->add_option("--design", *design, "Design file (.toml) (default: " THETAD_DATA_DIR "/designs/rlv_ascent.toml)")
+  sub->add_option("--design", *design, "Design file (.toml) (default: " + tv::default_design_file().string() + ")")
       ->excludes(pos);
   sub->add_flag("--json", *json, "Print one machine-readable JSON object (key \"T0\": rows as arrays)");
   return [file, design, json]() {

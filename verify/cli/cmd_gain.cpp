@@ -3,7 +3,7 @@
 // Evaluates the theta-D gain P(x,t) (Eq. 34) and torque u (Eq. 33) of a design file at one
 // state of the RLV model, next to the online SDRE's P and u (same Q, G, model). The design
 // is `--design FILE` (or the positional FILE, kept for compatibility; not both), default
-// data/designs/rlv_ascent.toml.
+// default_design_file() (design_file.hpp).
 // State options (defaults 0):
 //   --attitude-deg PHI,THETA,PSI   sensed attitude (3-2-1, deg); default: x0 of the design
 //   --command-deg PHI,THETA,PSI    commanded attitude (deg); default: the sensed attitude
@@ -152,7 +152,7 @@ thetad::cli::Action setup(CLI::App& app) {
   auto a = std::make_shared<GainArgs>();
   CLI::App* sub = app.add_subcommand("gain", "theta-D and SDRE gain P and torque u at one state of a design's model");
   CLI::Option* pos = sub->add_option("file", a->file, "Design file (.toml); same as --design");
-  sub->add_option("--design", a->design, "Design file (.toml) (default: " THETAD_DATA_DIR "/designs/rlv_ascent.toml)")
+  sub->add_option("--design", a->design, "Design file (.toml) (default: " + tv::default_design_file().string() + ")")
       ->excludes(pos);
   sub->add_option("--time", a->time, "Time t since launch [s] (enters eps_i(t) = 1 - k_i exp(-a_i t))")->required();
   sub->add_option("--attitude-deg", a->attitude_deg, "Sensed attitude PHI,THETA,PSI [deg, 3-2-1] (default: the design's x0)")

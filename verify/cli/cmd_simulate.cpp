@@ -4,7 +4,7 @@
 // Flies one scenario (a catalog id such as S01, or the path of a scenario file) and
 // writes DIR/metrics.json (deterministic for a given seed: no timing) and
 // DIR/history.csv. Refuses a non-empty DIR unless --force. theta-D, LQR and SDRE (and
-// the --compare-sdre shadow) fly the design FILE (default data/designs/rlv_ascent.toml);
+// the --compare-sdre shadow) fly the design FILE (default: default_design_file(), design_file.hpp);
 // metrics.json records it under "design" (path, label, fingerprint, attitude_error;
 // null for PID, which flies no theta-D design).
 // Exit codes: 0 all criteria passed, 1 a criterion failed, 2 bad input (nothing written).
@@ -106,8 +106,8 @@ thetad::cli::Action setup(CLI::App& app) {
   sub->add_option("scenario", args->scenario, "Catalog id (S01..S46) or path of a scenario .toml")->required();
   sub->add_option("--controller", args->controller, "thetad | sdre | lqr | pid")->capture_default_str();
   sub->add_option("--design", args->design,
-                  "theta-D design file flown by thetad, lqr, sdre and the SDRE shadow (default: " THETAD_DATA_DIR
-                  "/designs/rlv_ascent.toml)");
+                  "theta-D design file flown by thetad, lqr, sdre and the SDRE shadow (default: " +
+                      tv::default_design_file().string() + ")");
   sub->add_option("--seed", args->seed, "Seed of the dispersion and noise generator")->capture_default_str();
   sub->add_option("--out", args->out, "Output directory (metrics.json, history.csv)")->required();
   sub->add_flag("--force", args->force, "Overwrite a non-empty output directory");

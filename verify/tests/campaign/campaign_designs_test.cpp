@@ -2,8 +2,9 @@
 // flies; a campaign flies every controller x design pair (PID once), with the same per-run
 // seeds for every design, and records each design's path, fingerprint and formulation.
 //
-// The second design is a copy of data/designs/rlv_ascent.toml with heavier integral-error
-// weights, written by the test: its gains differ, so a design that is not honoured shows.
+// The second design is a copy of the default design (default_design_file()) with heavier
+// integral-error weights, written by the test: its gains differ, so a design that is not
+// honoured shows.
 // Fingerprints are computed here from the file bytes (FNV-1a 64, design_file.hpp).
 #include <gtest/gtest.h>
 
@@ -17,6 +18,7 @@
 
 #include "cli_support.hpp"
 #include "thetad/verify/campaign.hpp"
+#include "thetad/verify/design_file.hpp"
 #include "thetad/verify/simulation.hpp"
 
 namespace fs = std::filesystem;
@@ -28,7 +30,7 @@ using thetad::test::slurp;
 
 namespace {
 
-fs::path default_design() { return fs::path(THETAD_SOURCE_DIR) / "data/designs/rlv_ascent.toml"; }
+fs::path default_design() { return tv::default_design_file(); }
 std::string smoke_config() { return (fs::path(THETAD_SOURCE_DIR) / "data/campaigns/smoke.toml").string(); }
 
 // FNV-1a 64 of a file's bytes, as "fnv1a64:<16 hex>" (the fingerprint's documented rule).
@@ -46,7 +48,7 @@ fs::path heavier_design(const fs::path& dir, const std::string& stem) {
   std::string text = slurp(default_design());
   const std::string from = "q_diag = [150.0, 150.0, 150.0,";
   const auto pos = text.find(from);
-  EXPECT_NE(pos, std::string::npos) << "data/designs/rlv_ascent.toml has no line starting '" << from << "'";
+  EXPECT_NE(pos, std::string::npos) << default_design() << " has no line starting '" << from << "'";
   if (pos != std::string::npos) text.replace(pos, from.size(), "q_diag = [600.0, 600.0, 600.0,");
   const fs::path p = dir / (stem + ".toml");
   std::ofstream(p) << text;
@@ -86,8 +88,8 @@ void expect_position(const std::string& err, const std::string& file, int line, 
 TEST(SimulateDesign, FliesAndRecordsTheGivenDesign) {
   const fs::path d = scratch("sim_design");
   const fs::path alt = heavier_design(d, "heavier");
-  auto sim = [&](const std::string& tag, const std::vector<std::string>& extra) {
-    std::vector<std::string> args{"simulate", "S01", "--controller", "lqr", "--seed", "11", "--out", (d / tag).string()};
+  auto sim = [&](const std::string& tag, const std::vector<std::string>& extra, const char* ctl = "lqr") {
+    std::vector<std::string> args{"simulate", "S01", "--controller", ctl, "--seed", "11", "--out", (d / tag).string()};
     args.insert(args.end(), extra.begin(), extra.end());
     const auto r = run_cli(args, d / ("log_" + tag));
     EXPECT_LE(r.exit_code, 1) << r.err;  // 0 pass, 1 a criterion failed: both are results
@@ -96,7 +98,7 @@ TEST(SimulateDesign, FliesAndRecordsTheGivenDesign) {
   const json a = sim("default", {});
   const json b = sim("alt", {"--design", alt.string()});
   EXPECT_EQ(a["design"]["fingerprint"], fnv1a64_of(default_design()));
-  EXPECT_EQ(a["design"]["label"], "rlv_ascent");
+  EXPECT_EQ(a["design"]["label"], default_design().stem().string());
   EXPECT_EQ(b["design"]["fingerprint"], fnv1a64_of(alt));
   EXPECT_EQ(b["design"]["label"], "heavier");
   EXPECT_EQ(fs::path(b["design"]["path"].get<std::string>()), alt.lexically_normal());
@@ -105,7 +107,7 @@ TEST(SimulateDesign, FliesAndRecordsTheGivenDesign) {
   // Heavier integral weights change the flight: the design was flown, not only recorded.
   EXPECT_NE(a["metrics"]["torque_peak_Nm"], b["metrics"]["torque_peak_Nm"]);
   // PID flies no theta-D design: none recorded.
-  const json p = sim("pid", {"--controller", "pid"});
+  const json p = sim("pid", {}, "pid");
   EXPECT_TRUE(p["design"].is_null()) << p["design"].dump();
   fs::remove_all(d);
 }
@@ -297,7 +299,8 @@ TEST(CampaignDesignsBadInput, MissingOrBadDesignExitsTwoWithFileLineColumnAndWri
   for (const auto& [extra, needle] :
        {std::pair<std::vector<std::string>, std::string>{{"--design", (d / "absent.toml").string()}, "absent.toml"},
         {{"--design", (d / "bad.toml").string()}, (d / "bad.toml").string() + ":" + std::to_string(bad_line) + ":"},
-        {{"--design", default_design().string(), "--design", copy_design(d, "rlv_ascent").string()}, "label"}}) {
+        {{"--design", default_design().string(), "--design", copy_design(d, default_design().stem().string()).string()},
+         "label"}}) {
     std::vector<std::string> args{"campaign", "--config", smoke_config(), "--out", (d / "out3").string()};
     args.insert(args.end(), extra.begin(), extra.end());
     r = run_cli(args, d / "log3");

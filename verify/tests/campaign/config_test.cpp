@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include "thetad/verify/campaign.hpp"
+#include "thetad/verify/design_file.hpp"
 
 namespace fs = std::filesystem;
 namespace tv = thetad::verify;
@@ -168,7 +169,7 @@ TEST(CampaignPlan, PairsAreControllerTimesDesignWithPidOnce) {
   c.controllers = {"pid", "thetad", "lqr"};
   auto plan = tv::plan_campaign(c);  // one design: plain names
   ASSERT_EQ(plan.designs.size(), 1u);
-  EXPECT_EQ(plan.designs[0].label, "rlv_ascent");
+  EXPECT_EQ(plan.designs[0].label, tv::default_design_file().stem().string());
   std::vector<std::string> keys;
   for (const auto& p : plan.pairs) keys.push_back(p.key);
   EXPECT_EQ(keys, (std::vector<std::string>{"pid", "thetad", "lqr"}));

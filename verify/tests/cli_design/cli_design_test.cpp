@@ -20,6 +20,7 @@
 #include <string>
 
 #include "../care/care_condition.hpp"
+#include "thetad/verify/design_file.hpp"
 #include "tolerance.hpp"
 
 namespace {
@@ -268,8 +269,8 @@ TEST(CliDesignOption, GainFliesTheGivenDesignAndRecordsItsFingerprint) {
   EXPECT_EQ(jb["design"]["fingerprint"], fnv1a64_of(alt));
   EXPECT_EQ(jb["design"]["label"], "heavier_integral");
   EXPECT_EQ(ja["P_theta_d"], jp["P_theta_d"]);  // --design and the positional FILE agree
-  EXPECT_EQ(ja["P_theta_d"], jd["P_theta_d"]);  // the default is data/designs/rlv_ascent.toml
-  EXPECT_EQ(jd["design"]["fingerprint"], fnv1a64_of(design_path()));
+  // No design given: the default design (default_design_file()) is flown and recorded.
+  EXPECT_EQ(jd["design"]["fingerprint"], fnv1a64_of(thetad::verify::default_design_file()));
   // The x-block of the integral-error rows of P scales with Q: the designs differ there.
   double diff = 0.0, scale = 0.0;
   for (std::size_t i = 0; i < 9; ++i) {
