@@ -40,6 +40,7 @@ class RlvFlight final : public FlightController {
     // e of the design's formulation, and the model's attitude set from the same
     // (branch-continued) sensed triple in one call (rlv_model.hpp).
     const Eigen::Vector3d e = m.set_attitude(in.euler_sensed, in.euler_cmd);
+    fed_error_ = e;
     integral_ += in.dt * e;
     x_ = rlv_state(integral_, in.rate_sensed, e);
     t_ = in.t;
@@ -58,10 +59,13 @@ class RlvFlight final : public FlightController {
     return es.eigenvalues().cwiseAbs().maxCoeff();
   }
 
+  Eigen::Vector3d fed_error() const noexcept override { return fed_error_; }
+
   std::unique_ptr<FlightController> clone() const override { return std::make_unique<RlvFlight>(*this); }
 
  private:
   Law ctl_;
+  Eigen::Vector3d fed_error_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d integral_ = Eigen::Vector3d::Zero();
   Eigen::Matrix<double, 9, 1> x_ = Eigen::Matrix<double, 9, 1>::Zero();
   double t_ = 0;
@@ -76,13 +80,17 @@ class PidFlight final : public FlightController {
 
   bool step(const ControllerInput& in, Eigen::Vector3d& torque) noexcept override {
     const Eigen::Vector3d e = rlv_error_rotation_angles(in.euler_sensed, in.euler_cmd);
+    fed_error_ = e;
     return pid_.control(e, in.rate_sensed, in.velocity, torque) == reference::PidStatus::Ok;
   }
+
+  Eigen::Vector3d fed_error() const noexcept override { return fed_error_; }
 
   std::unique_ptr<FlightController> clone() const override { return std::make_unique<PidFlight>(*this); }
 
  private:
   reference::GainScheduledPid pid_;
+  Eigen::Vector3d fed_error_ = Eigen::Vector3d::Zero();
 };
 
 struct PidFile {

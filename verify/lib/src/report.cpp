@@ -121,6 +121,11 @@ bool is_error(std::string_view c, int a) {
   const std::string ax = kAxes[a], sym = kEulerSym[a];
   return one_of(c, {"err_" + ax + "_deg", ax + "_err_deg", ax + "_error_deg", sym + "_err_deg"});
 }
+// The error the controller was fed (FlightController::fed_error), fed_err_<axis>_deg.
+bool is_fed_error(std::string_view c, int a) {
+  const std::string ax = kAxes[a];
+  return one_of(c, {"fed_err_" + ax + "_deg", ax + "_fed_err_deg"});
+}
 bool is_rate(std::string_view c, int a) {
   const std::string r = kRateSym[a];
   return one_of(c, {r + "_deg_s", "omega_" + r + "_deg_s", std::string(kAxes[a]) + "_rate_deg_s"});
@@ -324,6 +329,15 @@ std::vector<std::pair<std::string, std::string>> paper_cases(const Campaign& c) 
   return out;
 }
 
+// Why the tracking and the fed-error figures differ near the vertical (also
+// docs/attitude_error.md §1).
+constexpr const char* kNearVerticalSentence =
+    "They differ near the vertical because at θ = 90° the extracted 3-2-1 roll and yaw are individually "
+    "ill-conditioned (only their combination, φ − ψ at the vertical, is defined), so sensed and commanded roll and "
+    "yaw can be far apart while the body-axis attitude error is small: the `error_rotation` error is that small "
+    "body-axis error, whereas the `euler_difference` error is exactly the ill-conditioned difference "
+    "wrap(γ_s − γ_c), large at lift-off.";
+
 struct Figure {
   std::string caption;
   fs::path png;
@@ -354,14 +368,73 @@ std::vector<Figure> case_figures(const Campaign& c, Script& gp, const fs::path& 
     return i < 0 ? std::string() : h.columns[static_cast<std::size_t>(i)];
   };
 
-  // Tracking: commanded (from the first controller, the command schedule is shared) vs sensed.
+  // Per design (formulation): the Euler-angle tracking and the error each controller was fed.
+  // With one design (or none recorded) one group of every column, files named as before;
+  // with several, one group per design (its pairs plus PID, which flies no design and is the
+  // same line in each), files suffixed "_<design label>".
+  struct Group {
+    std::string suffix, md, gp;  // file suffix, caption and figure-title qualifiers
+    std::vector<std::size_t> members;  // indices into hist
+  };
+  std::vector<Group> groups;
   {
+    std::map<int, std::string> designs;  // design index -> label, in the order of config.designs
+    for (const auto& [ctl, h] : hist) {
+      const PairLabel pl = c.pair(ctl);
+      if (!pl.design.empty()) designs.emplace(pl.design_index, pl.design);
+    }
+    auto formulation_of = [&](const std::string& label) {
+      for (const auto& [ctl, h] : hist) {
+        const PairLabel pl = c.pair(ctl);
+        if (pl.design == label) return pl.formulation;
+      }
+      return std::string();
+    };
+    auto qualifier = [&](const std::string& label) {
+      const std::string f = formulation_of(label);
+      return f.empty() ? label : label + " [" + f + "]";
+    };
+    if (!c.several_designs || designs.size() < 2) {
+      Group g;
+      if (designs.size() == 1) {
+        g.md = " -- design " + qualifier(designs.begin()->second);
+        g.gp = gp_escape(g.md);
+      }
+      for (std::size_t i = 0; i < hist.size(); ++i) g.members.push_back(i);
+      groups.push_back(std::move(g));
+    } else {
+      for (const auto& [idx, label] : designs) {
+        Group g;
+        g.suffix = "_" + label;
+        g.md = " -- design " + qualifier(label);
+        g.gp = gp_escape(g.md);
+        for (std::size_t i = 0; i < hist.size(); ++i) {
+          const PairLabel pl = c.pair(hist[i].first);
+          if (pl.design == label || pl.design.empty()) g.members.push_back(i);
+        }
+        groups.push_back(std::move(g));
+      }
+    }
+  }
+  // What each pair was fed, for the captions.
+  auto fed_description = [&](const std::string& ctl) -> std::string {
+    const PairLabel pl = c.pair(ctl);
+    if (pl.controller == "pid") return "the error-rotation angles";
+    if (pl.formulation == "euler_difference") return "wrap(γ_s − γ_c), γ_s continued to the branch nearest γ_c";
+    if (pl.formulation == "error_rotation") return "the 3-2-1 angles of q_c⁻¹ ⊗ q_s";
+    return "the design's formulation";
+  };
+
+  for (const Group& g : groups) {
+    // Tracking: commanded (from the first controller, the command schedule is shared) vs sensed.
     std::vector<Panel> panels;
+    const auto& [first_ctl, first_h] = hist[g.members.front()];
     for (int a = 0; a < 3; ++a) {
       Panel p{fmt::format("{} angle tracking", kAxes[a]), "deg", {}, ""};
-      const std::string cmd = col(first, [a](std::string_view s) { return is_euler(s, a, true); });
-      if (!cmd.empty()) p.series.push_back({c.history(sid, hist.front().first), t, cmd, "commanded", "#000000", "2", 1.5});
-      for (const auto& [ctl, h] : hist) {
+      const std::string cmd = col(first_h, [a](std::string_view s) { return is_euler(s, a, true); });
+      if (!cmd.empty()) p.series.push_back({c.history(sid, first_ctl), t, cmd, "commanded", "#000000", "2", 1.5});
+      for (const std::size_t i : g.members) {
+        const auto& [ctl, h] = hist[i];
         std::string sensed = col(h, [a](std::string_view s) { return is_sensed_euler_strict(s, a); });
         if (sensed.empty()) sensed = col(h, [a](std::string_view s) { return is_euler(s, a, false); });
         if (!sensed.empty()) p.series.push_back({c.history(sid, ctl), t, sensed, c.gp_label(ctl), c.color(ctl), c.dash(ctl), 1.2});
@@ -369,7 +442,8 @@ std::vector<Figure> case_figures(const Campaign& c, Script& gp, const fs::path& 
       // Fit the y range to t >= 10 s: at the vertical launch the 3-2-1 roll and yaw
       // angles are ill-defined (pitch 90 deg) and their lift-off swings would flatten the plot.
       double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-      for (const auto& [ctl, h] : hist) {
+      for (const std::size_t i : g.members) {
+        const auto& [ctl, h] = hist[i];
         const int tc = h.find(is_time);
         for (const auto& s : p.series) {
           if (s.file != c.history(sid, ctl)) continue;
@@ -391,12 +465,55 @@ std::vector<Figure> case_figures(const Campaign& c, Script& gp, const fs::path& 
       if (!p.series.empty()) panels.push_back(std::move(p));
     }
     if (!panels.empty()) {
-      const fs::path png = plots / fmt::format("{}_tracking.png", sid);
-      gp.figure(png, fmt::format("{} {}: Euler angle tracking", sid, case_title), panels);
-      figs.push_back({"Roll, pitch and yaw tracking: commanded vs sensed (y range fitted to t >= 10 s; "
-                      "at the vertical launch roll and yaw are ill-defined, pitch = 90 deg)", png});
+      const fs::path png = plots / fmt::format("{}_tracking{}.png", sid, g.suffix);
+      gp.figure(png, fmt::format("{} {}: Euler angle tracking{}", sid, case_title, g.gp), panels);
+      figs.push_back({"Roll, pitch and yaw tracking: commanded vs sensed" + g.md +
+                          " (y range fitted to t >= 10 s; at the vertical launch roll and yaw are ill-defined, "
+                          "pitch = 90 deg)",
+                      png});
     } else {
       notes.push_back(fmt::format("{}: history has no Euler angle columns", sid));
+    }
+
+    // The error each controller was fed (solid) against the truth error rotation (dashed).
+    std::vector<Panel> fed_panels;
+    std::vector<std::pair<std::string, std::string>> fed_what;  // (description, controllers), first-seen order
+    for (int a = 0; a < 3; ++a) {
+      Panel p{fmt::format("{} error fed to the controller (solid) and truth error rotation (dashed)", kAxes[a]), "deg",
+              {}, ""};
+      for (const std::size_t i : g.members) {
+        const auto& [ctl, h] = hist[i];
+        const std::string fed = col(h, [a](std::string_view s) { return is_fed_error(s, a); });
+        if (fed.empty()) continue;
+        // The figure names the design: the legend names the controller only.
+        const std::string who = label_of(c.pair(ctl).controller);
+        p.series.push_back({c.history(sid, ctl), t, fed, who + " fed", c.color(ctl), "1", 1.4});
+        const std::string truth = col(h, [a](std::string_view s) { return is_error(s, a); });
+        if (!truth.empty()) p.series.push_back({c.history(sid, ctl), t, truth, who + " truth", c.color(ctl), "2", 0.8});
+        if (a == 0) {
+          const std::string d = fed_description(ctl), name = md_label_of(c.pair(ctl).controller);
+          const auto it = std::find_if(fed_what.begin(), fed_what.end(), [&](const auto& w) { return w.first == d; });
+          if (it == fed_what.end()) fed_what.emplace_back(d, name);
+          else it->second += ", " + name;
+        }
+      }
+      if (!p.series.empty()) fed_panels.push_back(std::move(p));
+    }
+    if (!fed_panels.empty()) {
+      const fs::path png = plots / fmt::format("{}_fed_error{}.png", sid, g.suffix);
+      gp.figure(png, fmt::format("{} {}: attitude error fed to the controllers{}", sid, case_title, g.gp), fed_panels);
+      figs.push_back({fmt::format("Attitude error fed to each controller{} (solid; {}) against the truth error "
+                                  "rotation the metrics judge (dashed)",
+                                  g.md, [&] {
+                                    std::vector<std::string> parts;
+                                    for (const auto& [d, who] : fed_what) parts.push_back(who + ": " + d);
+                                    return fmt::format("{}", fmt::join(parts, "; "));
+                                  }()),
+                      png});
+    } else {
+      notes.push_back(fmt::format("{}: history has no fed_err_<axis>_deg columns (written before issue 11 item 5); "
+                                  "fed-error figure skipped",
+                                  sid));
     }
   }
   // Euler errors.
@@ -413,7 +530,7 @@ std::vector<Figure> case_figures(const Campaign& c, Script& gp, const fs::path& 
     if (!panels.empty()) {
       const fs::path png = plots / fmt::format("{}_euler_error.png", sid);
       gp.figure(png, fmt::format("{} {}: Euler tracking error", sid, case_title), panels);
-      figs.push_back({"Euler angle tracking error", png});
+      figs.push_back({"Euler angle tracking error: the truth error rotation q_c⁻¹ ⊗ q as 3-2-1 angles (what the metrics judge)", png});
     }
   }
   // Body rates.
@@ -909,7 +1026,9 @@ ReportResult write_report(const fs::path& dir) {
   md += designs_md(c);
   md += "## Scorecard\n\n" + score_table_md(c) + "\n" + worst_table_md(c) + "\n";
   md += "## The paper's three cases\n\nRun 0 of each controller (the same dispersion draw for all), "
-        "overlaid as in the paper's Figs. 2-20.\n\n" + cases_md;
+        "overlaid as in the paper's Figs. 2-20. Per design (formulation), the Euler-angle tracking (sensed 3-2-1 "
+        "angles vs commanded) is followed by the attitude error each controller was actually fed. " +
+        std::string(kNearVerticalSentence) + "\n\n" + cases_md;
   md += "## Monte Carlo envelopes per scenario family\n\n"
         "Per second of flight, the max over the three axes of |Euler error|, over all runs of all scenarios "
         "of the family: shaded min-max band, median line; dashed lines mark the paper's 2 deg and 4 deg levels.\n\n" +

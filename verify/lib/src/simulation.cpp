@@ -274,6 +274,9 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       hist.columns.push_back(std::string(to_string(static_cast<Effector>(j))) + (j < kNumAeroSurfaces ? "_deg" : "_throttle"));
     }
     hist.columns.insert(hist.columns.end(), {"qbar_pa", "velocity_m_s", "throttle"});
+    // The error the controller was fed (FlightController::fed_error): appended after the
+    // columns above so that their positions and names are those of earlier histories.
+    hist.columns.insert(hist.columns.end(), {"fed_err_roll_deg", "fed_err_pitch_deg", "fed_err_yaw_deg"});
     if (compare) hist.columns.insert(hist.columns.end(), {"sigma_max_P", "sigma_max_P_sdre", "torque_sdre_rel_diff"});
     const auto max_rows = static_cast<std::size_t>(kMaxTime * kControlRate / hist_every) + 2;
     hist.rows.assign(max_rows, std::vector<double>(hist.columns.size(), 0.0));
@@ -297,6 +300,11 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   Eigen::Vector3d euler_cmd = cmd0;
   Eigen::Vector3d sensed_euler = cmd0;
   Eigen::Vector3d err_deg = Eigen::Vector3d::Zero();
+  Eigen::Vector3d fed_err_deg = Eigen::Vector3d::Zero();
+  // Whole-flight maxima (settle time ignored): they replace the judged maxima of a run that
+  // diverged (§9), so that a run lost before settle_time_s does not report 0.
+  std::array<double, 3> all_axis_max{0, 0, 0};
+  double all_max_out = 0, all_max_window = 0, all_rate_max = 0;
   double throttle = 1.0;
   double rel_diff = 0, rel_sq = 0, sigma_td = 0, sigma_sdre = 0;
 
@@ -363,6 +371,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       m.controller_ns_max = std::max(m.controller_ns_max, ns);
       if (!ok) ++m.controller_failures;
       if (!u_cmd.allFinite()) u_cmd.setZero();
+      fed_err_deg = controller->fed_error() * kRad2Deg;
       if (compare) {
         Eigen::Vector3d u_sdre;
         (void)shadow->step(in, u_sdre);
@@ -396,8 +405,18 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
           rate_max > kDivergedRateDegS) {
         m.diverged = true;
       }
+      const bool in_window = t >= tr_lo && t <= tr_hi;
+      for (int i = 0; i < 3; ++i) {
+        const double a = std::abs(err_deg[i]);
+        all_axis_max[static_cast<std::size_t>(i)] = std::max(all_axis_max[static_cast<std::size_t>(i)], a);
+        if (in_window) {
+          all_max_window = std::max(all_max_window, a);
+        } else {
+          all_max_out = std::max(all_max_out, a);
+        }
+      }
+      all_rate_max = std::max(all_rate_max, rate_max);
       if (t >= sc.criteria.settle_time_s) {
-        const bool in_window = t >= tr_lo && t <= tr_hi;
         for (int i = 0; i < 3; ++i) {
           const double a = std::abs(err_deg[i]);
           m.euler_error_deg.max[static_cast<std::size_t>(i)] = std::max(m.euler_error_deg.max[static_cast<std::size_t>(i)], a);
@@ -485,6 +504,7 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
       row[c++] = veh.trajectory.at(kQbar, at_tau);
       row[c++] = veh.trajectory.at(kVelocity, at_tau);
       row[c++] = throttle;
+      for (int i = 0; i < 3; ++i) row[c++] = fed_err_deg[i];
       if (compare) {
         row[c++] = sigma_td;
         row[c++] = sigma_sdre;
@@ -498,6 +518,16 @@ RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   // ---------------- metrics -----------------
   m.cutoff_time_s = t;
   if (!(tau >= veh.tau_meco_s)) m.diverged = true;  // stopped before cutoff
+  if (m.diverged) {
+    // A diverged run reports what happened (§9): its maxima cover the whole flight, the
+    // samples before settle_time_s included, so a run lost before settle time does not read
+    // 0 deg, 0 deg/s. Each whole-flight maximum is >= the judged one; a run that did not
+    // diverge keeps the judged maxima (and its pass/fail) unchanged.
+    for (std::size_t k = 0; k < 3; ++k) m.euler_error_deg.max[k] = std::max(m.euler_error_deg.max[k], all_axis_max[k]);
+    m.max_euler_error_deg = std::max(m.max_euler_error_deg, all_max_out);
+    m.max_euler_error_window_deg = std::max(m.max_euler_error_window_deg, all_max_window);
+    m.max_body_rate_deg_s = std::max(m.max_body_rate_deg_s, all_rate_max);
+  }
   for (int i = 0; i < 3; ++i) {
     const auto k = static_cast<std::size_t>(i);
     m.euler_error_deg.rms[k] = n_judged > 0 ? std::sqrt(sum_sq[k] / static_cast<double>(n_judged)) : 0.0;

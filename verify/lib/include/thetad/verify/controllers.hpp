@@ -44,6 +44,13 @@ class FlightController {
   /// P(x,t) of the last cycle's state, for the agreement metrics (may cost a
   /// little: theta-D recomputes the series). Returns 0 where not meaningful.
   [[nodiscard]] virtual double sigma_max_p() noexcept { return 0.0; }
+  /// The attitude error e (rad, roll/pitch/yaw) the last step() fed the law: for theta-D /
+  /// SDRE / LQR x[6..8] of the design's formulation (RlvAttitudeModel::set_attitude:
+  /// euler_difference = the branch-continued wrap(gamma_s - gamma_c), error_rotation = the
+  /// 3-2-1 angles of q_c^-1 (x) q_s, both from the sensed data), for PID the error-rotation
+  /// angles it flies. Zero before the first step. Allocation-free (history column
+  /// fed_err_<axis>_deg).
+  [[nodiscard]] virtual Eigen::Vector3d fed_error() const noexcept = 0;
   /// A copy in the current state (a fresh controller copies as fresh). Allocates.
   [[nodiscard]] virtual std::unique_ptr<FlightController> clone() const = 0;
 };

@@ -194,10 +194,12 @@ struct AxisStats {
 };
 
 struct Metrics {
-  AxisStats euler_error_deg;             ///< error rotation q_c^-1 q as 3-2-1 angles, after settle time
+  /// error rotation q_c^-1 q as 3-2-1 angles, after settle time (RMS always; the maxima of a
+  /// diverged run cover the whole flight, settle time included -- DESIGN §9)
+  AxisStats euler_error_deg;
   double max_euler_error_deg = 0;        ///< max over axes, outside the thrust-reduction window
   double max_euler_error_window_deg = 0; ///< max over axes, inside the window
-  double max_body_rate_deg_s = 0;        ///< max |omega_i| after settle time
+  double max_body_rate_deg_s = 0;        ///< max |omega_i| after settle time (diverged: whole flight)
   std::array<double, 3> torque_peak_Nm{0, 0, 0};          ///< commanded, per axis
   std::array<double, 3> torque_variation_Nm_per_s{0, 0, 0}; ///< total variation / flight time
   std::array<double, 3> achieved_torque_error_rms_Nm{0, 0, 0}; ///< commanded - achieved
@@ -220,8 +222,12 @@ struct Metrics {
 ///   rates), torque_cmd_{L,M,N}_Nm (controller output), torque_ach_{L,M,N}_Nm (what the
 ///   effectors actually produced), one column per effector (<name>_deg for the 8
 ///   aerosurfaces, <name>_throttle for the 4 engine quadrants), qbar_pa, velocity_m_s,
-///   throttle; with compare_with_sdre also sigma_max_P, sigma_max_P_sdre and
-///   torque_sdre_rel_diff.
+///   throttle, fed_err_{roll,pitch,yaw}_deg (the error the controller was fed,
+///   FlightController::fed_error: the design's formulation from the sensed data, or PID's
+///   error-rotation angles; near the vertical it can differ widely from err_*); with
+///   compare_with_sdre also sigma_max_P, sigma_max_P_sdre and torque_sdre_rel_diff.
+///   Readers look columns up by name (the fed_err_* columns were added after throttle,
+///   issue 11 item 5; earlier histories lack them and are otherwise the same).
 struct History {
   std::vector<std::string> columns;
   std::vector<std::vector<double>> rows;
