@@ -62,7 +62,7 @@ macro(_thetad_test_executable name framework_libs)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} ${framework_libs})
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/verify/tests/support)
   target_compile_definitions(${name} PRIVATE THETAD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  thetad_configure_target(${name})
+  thetad_configure_target(${name} TEST)
   _thetad_register_aggregate(${name} "${ARG_LABELS}")
 endmacro()
 

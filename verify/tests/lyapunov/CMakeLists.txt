@@ -8,4 +8,4 @@ thetad_add_gtest(lyapunov_unit_test
 thetad_add_catch_spec(lyapunov_spec
   SOURCES lyapunov_spec.cpp
   LIBS thetad::core thetad_slicot_oracle
-  LABELS spec)
+  LABELS spec COST 50)  # the SB03MD comparison with ||L^-1|| takes ~50 s under ASan+UBSan

@@ -14,4 +14,4 @@ endif()
 # interposed malloc family is always linked into the test executable that uses it.
 add_library(thetad_alloc_counter OBJECT alloc_counter.cpp)
 target_include_directories(thetad_alloc_counter PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-thetad_configure_target(thetad_alloc_counter)
+thetad_configure_target(thetad_alloc_counter TEST)

@@ -2,7 +2,7 @@
 # The test models' controllers, compiled once for the unit tests (theta_d_instances.hpp).
 add_library(theta_d_test_instances OBJECT theta_d_instances.cpp)
 target_link_libraries(theta_d_test_instances PUBLIC thetad::core)
-thetad_configure_target(theta_d_test_instances)
+thetad_configure_target(theta_d_test_instances TEST)
 if(NOT THETAD_CORE_TESTS)
   set_target_properties(theta_d_test_instances PROPERTIES EXCLUDE_FROM_ALL ON)
 endif()
