@@ -392,7 +392,8 @@ std::vector<Figure> case_figures(const Campaign& c, Script& gp, const fs::path& 
     };
     auto qualifier = [&](const std::string& label) {
       const std::string f = formulation_of(label);
-      return f.empty() ? label : label + " [" + f + "]";
+      // no brackets: the caption is a Markdown image's alt text
+      return f.empty() ? label : label + ", formulation " + f;
     };
     if (!c.several_designs || designs.size() < 2) {
       Group g;

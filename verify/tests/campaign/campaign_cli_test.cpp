@@ -10,6 +10,7 @@
 #include "cli_support.hpp"
 #include "thetad/verify/atomic_file.hpp"
 #include "thetad/verify/campaign.hpp"
+#include "thetad/verify/design_file.hpp"
 #include "thetad/verify/simulation.hpp"
 
 namespace fs = std::filesystem;
@@ -192,6 +193,18 @@ TEST(ReportCli, EveryImageLinkResolvesToNonEmptyPng) {
   for (const char* needle : {"time_per_cycle.png", "_tracking.png", "_body_rates.png", "_torques.png", "envelope_"}) {
     EXPECT_NE(md.find(needle), std::string::npos) << needle;
   }
+  // Issue 11 item 5: each paper case also plots the error the controllers were fed (one
+  // design: <ID>_fed_error.png, caption naming the design and its formulation), and the
+  // report says why it differs from the tracking near the vertical.
+  for (const auto& [role, sid] : tv::paper_case_ids(tv::load_catalog())) {
+    const std::string png = "plots/" + sid + "_fed_error.png";
+    EXPECT_TRUE(images.count(png)) << png << " not linked in the report";
+  }
+  EXPECT_NE(md.find("Attitude error fed to each controller -- design " + tv::default_design_file().stem().string() +
+                    ", formulation error_rotation"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("individually ill-conditioned"), std::string::npos);
   // The theta-D vs SDRE figure appears exactly when the theta-D run 0 carries the comparison.
   const json m = json::parse(slurp(out / tv::run_directory(tv::paper_case_ids(tv::load_catalog()).front().second,
                                                            "thetad", 0) / "metrics.json"));

@@ -336,6 +336,16 @@ TEST(ReportDesigns, PassTableAndPlotsLabelEachControllerDesignPair) {
   // Each theta-D pair has its own agreement figure; the plot legends name the design.
   EXPECT_NE(md.find("thetad_vs_sdre_alpha"), std::string::npos) << md;
   EXPECT_NE(md.find("thetad_vs_sdre_beta"), std::string::npos) << md;
+  // Per design: its own tracking and fed-error figures (issue 11 item 5), captions naming it.
+  for (const char* design : {"alpha", "beta"}) {
+    for (const char* kind : {"_tracking_", "_fed_error_"}) {
+      const std::string png = "plots/" + nominal + kind + design + ".png";
+      EXPECT_NE(md.find("(" + png + ")"), std::string::npos) << png;
+      EXPECT_TRUE(fs::is_regular_file(d / "out" / png)) << png;
+    }
+    EXPECT_NE(md.find(std::string("Attitude error fed to each controller -- design ") + design + ", formulation "), std::string::npos)
+        << design;
+  }
   const std::string gp = slurp(d / "out/plots/report.gp");
   EXPECT_NE(gp.find("D \\\\@ alpha"), std::string::npos);
   EXPECT_NE(gp.find("D \\\\@ beta"), std::string::npos);
