@@ -4,6 +4,7 @@
 #endif
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <nlohmann/json.hpp>
 #include <toml++/toml.h>
 
@@ -123,6 +124,12 @@ TEST(CliDesign, BadFilesExitTwoWithFileLineColumnAndWriteNothing) {
       {"not_pd.toml", replace(g, "[1.0e-2, 0.0, -5.3e-5]", "[-1.0e-2, 0.0, -5.3e-5]"), "g_omega"},
       {"missing.toml", replace(g, "theta_deg = 85.0", ""), "x0.theta_deg"},
       {"guard.toml", replace(g, "pitch_deg = 88.0", "pitch_deg = 80.0"), "pitch_guard"},
+      // issue 11: the formulation is named and the format versioned
+      // (anchored at line starts: the file's header comment quotes both keys)
+      {"formulation.toml",
+       replace(g, "\nattitude_error = \"euler_difference\"", "\nattitude_error = \"euler_differences\""),
+       "unknown formulation"},
+      {"version.toml", replace(g, "\nversion = 2", "\nversion = 1"), "format version 1 is no longer read"},
   };
   for (const auto& c : cases) {
     const fs::path p = write_temp(c.name, c.text);
@@ -186,6 +193,104 @@ TEST(CliGain, JsonGivesThetaDAndSdreGainsAndTorques) {
   }
   // theta-D (eps ~ 0.45 at t = 60 s) is nearer the SDRE than T0 alone
   EXPECT_LT(j["relative_difference_P"].get<double>(), 1.0);
+}
+
+// Independent of the library: Eq. (24)'s S, the 3-2-1 rotation matrix, and F of Eq. (28)
+// written out here from the printed state (issue 11, "thetad gain --design for each").
+Eigen::Matrix3d euler_rate_matrix_eq24(const Eigen::Vector3d& g) {
+  const double sp = std::sin(g(0)), cp = std::cos(g(0)), tt = std::tan(g(1)), ct = std::cos(g(1));
+  Eigen::Matrix3d S;
+  S << 1, tt * sp, tt * cp, 0, cp, -sp, 0, sp / ct, cp / ct;
+  return S;
+}
+Eigen::Matrix3d rot321(const Eigen::Vector3d& g) {  // body -> reference, Rz(psi) Ry(theta) Rx(phi)
+  const double a = g(0), b = g(1), c = g(2);
+  Eigen::Matrix3d Rx, Ry, Rz;
+  Rx << 1, 0, 0, 0, std::cos(a), -std::sin(a), 0, std::sin(a), std::cos(a);
+  Ry << std::cos(b), 0, std::sin(b), 0, 1, 0, -std::sin(b), 0, std::cos(b);
+  Rz << std::cos(c), -std::sin(c), 0, std::sin(c), std::cos(c), 0, 0, 0, 1;
+  return Rz * Ry * Rx;
+}
+
+TEST(CliGain, EachFormulationFeedsItsOwnErrorAndItsSdreSolvesTheCareOfItsOwnKinematics) {
+  constexpr double d2r = 3.14159265358979323846 / 180.0;
+  const Eigen::Vector3d sensed(1.0 * d2r, 80.0 * d2r, 2.0 * d2r), cmd(0.0, 81.0 * d2r, 0.0);
+  const Eigen::Vector3d w(0.5 * d2r, -0.3 * d2r, 0.2 * d2r);
+  Eigen::Matrix3d I;
+  I << 1.2e6, 0, -6e4, 0, 4.8e6, 0, -6e4, 0, 5.3e6;
+  Eigen::Matrix3d Gw;
+  Gw << 1e-2, 0, -5.3e-5, 0, 1e-3, 0, -5.3e-5, 0, 1e-4;
+  Eigen::VectorXd qd(9);
+  qd << 150, 150, 150, 0.01, 0.01, 0.01, 1e3, 1e4, 1e5;
+  // the two errors, independently: the wrapped Euler difference and the 3-2-1 angles of
+  // R_c^T R_s (here far from gimbal lock, so no branch question arises)
+  const Eigen::Vector3d e_diff = sensed - cmd;
+  const Eigen::Matrix3d Re = rot321(cmd).transpose() * rot321(sensed);
+  const Eigen::Vector3d e_rot(std::atan2(Re(2, 1), Re(2, 2)), -std::asin(Re(2, 0)), std::atan2(Re(1, 0), Re(0, 0)));
+  struct Case {
+    std::string file, formulation;
+    Eigen::Vector3d e;
+  };
+  const fs::path designs = fs::path(THETAD_SOURCE_DIR) / "data" / "designs";
+  const Case cases[] = {{(designs / "rlv_ascent.toml").string(), "euler_difference", e_diff},
+                        {(designs / "rlv_ascent_error_rotation.toml").string(), "error_rotation", e_rot}};
+  // F of Eq. (28) at the printed x, with S evaluated where the formulation says: S(gamma_s)
+  // (Euler difference) or S(e) (error rotation). Both attitudes lie inside the 88 deg guard.
+  auto F_of = [&](const Eigen::VectorXd& x, const Eigen::Matrix3d& S) {
+    Eigen::Matrix3d W;
+    W << 0, -x(5), x(4), x(5), 0, -x(3), -x(4), x(3), 0;
+    Eigen::MatrixXd F = Eigen::MatrixXd::Zero(9, 9);
+    F.block<3, 3>(0, 6) = Eigen::Matrix3d::Identity();
+    F.block<3, 3>(3, 3) = -I.inverse() * W * I;
+    F.block<3, 3>(6, 3) = S;
+    return F;
+  };
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(9, 9);
+  G.block<3, 3>(3, 3) = Gw;
+  const Eigen::MatrixXd Q = qd.asDiagonal();
+  for (const auto& c : cases) {
+    const CliRun r = run("gain --design " + c.file +
+                         " --time 60 --attitude-deg 1,80,2 --command-deg 0,81,0 --rates-deg-s 0.5,-0.3,0.2 "
+                         "--integral-error 0.01,0,-0.01 --inertia 1.2e6,4.8e6,5.3e6,6e4 --json");
+    ASSERT_EQ(r.code, 0) << c.formulation << ": " << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    EXPECT_EQ(j["design"]["attitude_error"], c.formulation);
+    Eigen::VectorXd x(9);
+    Eigen::MatrixXd P(9, 9);
+    for (int i = 0; i < 9; ++i) {
+      x(i) = j["x"][static_cast<std::size_t>(i)].get<double>();
+      for (int k = 0; k < 9; ++k) P(i, k) = j["P_sdre"][static_cast<std::size_t>(i)][static_cast<std::size_t>(k)].get<double>();
+    }
+    // The fed error: both computations form each angle from unit-magnitude sines and cosines
+    // through <= ~12 roundings (quaternion or matrix products, then atan2/asin, whose
+    // derivatives are <= ~1 here): k = 32 covers the two paths with a margin of ~1.3.
+    for (int i = 0; i < 3; ++i)
+      EXPECT_LE(std::abs(x(6 + i) - c.e(i)), tol::bound(32, 1.0)) << c.formulation << " e[" << i << "]";
+    EXPECT_LE((x.segment<3>(3) - w).norm(), tol::bound(8, w.norm())) << "rates";
+    const Eigen::Matrix3d S_own = c.formulation == "euler_difference" ? euler_rate_matrix_eq24(sensed)
+                                                                       : euler_rate_matrix_eq24(x.segment<3>(6));
+    const Eigen::Matrix3d S_other = c.formulation == "euler_difference" ? euler_rate_matrix_eq24(x.segment<3>(6))
+                                                                         : euler_rate_matrix_eq24(sensed);
+    auto rel_residual = [&](const Eigen::MatrixXd& F) {
+      const Eigen::MatrixXd R = F.transpose() * P + P * F - P * G * P + Q;
+      const double scale = 2 * (F.transpose() * P).norm() + (P * G * P).norm() + Q.norm();
+      return R.norm() / scale;
+    };
+    const Eigen::MatrixXd F_own = F_of(x, S_own);
+    const double r_own = rel_residual(F_own), r_other = rel_residual(F_of(x, S_other));
+    // The SDRE is a Schur-method solve of the CARE of F_own, which in practice is backward
+    // stable: its residual, relative to the magnitudes of the terms, is within c n eps with
+    // c ~ 2-4 (the 2n x 2n Hamiltonian's Schur form, then the n x n solve), whatever the
+    // conditioning -- k = 4 n = 36 (measured 3.5 eps Euler difference, 1.9 eps error
+    // rotation on the reference libraries). The other formulation's F differs from F_own by
+    // tan(80 deg)-sized entries: its residual is O(1) (measured 0.57, 0.49) -- a P solved with
+    // the wrong kinematics (or the pre-issue-11 pairing) fails one of the two assertions.
+    const double bound = tol::bound(4 * 9, 1.0);
+    EXPECT_LE(r_own, bound) << c.formulation;
+    EXPECT_GT(r_other, 1e6 * bound) << c.formulation;
+    std::cout << c.formulation << ": SDRE relative CARE residual with its own F " << r_own << " (bound " << bound
+              << "), with the other formulation's F " << r_other << "\n";
+  }
 }
 
 TEST(CliGain, AtTheExpansionPointAndLaunchTimeBothGainsAreT0) {
