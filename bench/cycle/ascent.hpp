@@ -1,7 +1,7 @@
 // The representative ascent states and cycle sequences of the per-cycle benchmarks, on
 // the synthetic RLV ascent sweep shared with the SDRE-variant tests
 // (verify/tests/support/rlv_ascent.hpp: commanded pitch 90° at launch to ~23° at 187.5 s,
-// ~1° attitude errors, ~0.5°/s rates, inertia shrinking by 45%; 50 Hz cycles, DESIGN §6).
+// ~1° attitude errors, ~0.5°/s rates, inertia shrinking by 45%; 50 Hz cycles, docs/design.md §6).
 #pragma once
 
 #include <array>

@@ -36,7 +36,7 @@ using Sequence = std::array<AscentSample, 2 * thetad::bench::kCycles>;
 thetad::RlvDesignParameters params_with_terms(int K) {
   thetad::RlvDesignParameters p;
   p.terms = K;
-  p.k.assign(static_cast<std::size_t>(K), 1.0);   // paper: k_i = 1, a_i = 0.01 (DESIGN §5)
+  p.k.assign(static_cast<std::size_t>(K), 1.0);   // paper: k_i = 1, a_i = 0.01 (docs/design.md §5)
   p.a.assign(static_cast<std::size_t>(K), 0.01);
   return p;
 }

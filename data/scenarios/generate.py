@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Writes the 46 scenario files S01..S46 and the README table of data/scenarios/.
 
-The composition follows DESIGN §7 (modelled on the MSFC suite the paper used:
+The composition follows docs/design.md §7 (modelled on the MSFC suite the paper used:
 nominal, engine loss, locked effectors, winds, Monte Carlo dispersions,
 combinations). The three cases the paper shows are S01 (nominal), S05
 (power-pack-out at 105 s) and S08 (right inboard elevon locked at 10 deg from

@@ -28,7 +28,7 @@
 // step (transformations, dtrsyl, residual, closed-loop Schur form again). Timings:
 // bench/ (SDRE cycle benchmarks).
 //
-// Errors are kept apart from outcomes (DESIGN §11):
+// Errors are kept apart from outcomes (docs/design.md §11):
 //   * bad input to the free functions solve_care / solve_care_g -> std::invalid_argument
 //     naming the argument and the violated condition;
 //   * numerical outcomes (no stabilizing solution, singular U11, Schur failure, and -- on

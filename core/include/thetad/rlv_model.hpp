@@ -13,7 +13,7 @@
 //   S = [ 1  tan(th) sin(ph)  tan(th) cos(ph) ;  0  cos(ph)  -sin(ph) ;
 //         0  sin(ph)/cos(th)  cos(ph)/cos(th) ],      gamma' = S(gamma) omega   (Eq. 23).
 // What e is, and hence which matrix S_e stands in rows 6..8, is the *attitude-error
-// formulation* (AttitudeError), a named part of the design (DESIGN §5). Each is consistent:
+// formulation* (AttitudeError), a named part of the design (docs/design.md §5). Each is consistent:
 // the e the controllers are fed and the kinematics F tells them describe the same thing.
 //
 // AttitudeError::EulerDifference -- the paper literally (Eqs. 24-26).
@@ -21,7 +21,7 @@
 //   Differentiating, e' = S(gamma_s) omega - gamma_c'. The paper treats the command rate
 //   gamma_c' as exogenous and leaves it out of F, so S_e = S(gamma_s): F depends on the
 //   sensed attitude (set each cycle) besides the state. A0 = F(x0) at the design attitude
-//   x0 (Eq. 31; theta0 = 85 deg reproduces the printed T0, DESIGN §5).
+//   x0 (Eq. 31; theta0 = 85 deg reproduces the printed T0, docs/design.md §5).
 //   Branch continuation: a rotation has two 3-2-1 triples, (phi, theta, psi) and
 //   (phi + pi, pi - theta, psi + pi). The extraction returns |theta| <= 90 deg, so a vehicle
 //   pitched a hair past the vertical reads (~180, 89.99, ~180) deg and e would jump by
@@ -63,7 +63,7 @@
 //   u = -R^-1 B^T P x = -I(t) G_w (P x)_omega .
 // The model is therefore a ScheduledGModel (sdc_model.hpp): T0 is constant, g~ = 0.
 //
-// Singularity guard (deviation from the paper, DESIGN §5): S has tan(theta) and
+// Singularity guard (deviation from the paper, docs/design.md §5): S has tan(theta) and
 // 1/cos(theta), infinite at the vertical launch attitude theta = 90 deg. The paper relies
 // on eps_i(t) ~ 0 early; with a_i = 0.01 that alone does not bound eps*tan(theta). Here
 // S is evaluated with cos(theta) replaced by sign(cos theta) * max(|cos theta|,
@@ -219,7 +219,7 @@ struct RlvAttitudeErrorAngles {
 [[nodiscard]] Eigen::Vector3d rlv_error_angles(const Eigen::Vector3d& euler_sensed,
                                                const Eigen::Vector3d& euler_cmd) noexcept;
 
-/// The theta-D parameters of the RLV design (DESIGN §5); one set for all scenarios.
+/// The theta-D parameters of the RLV design (docs/design.md §5); one set for all scenarios.
 struct RlvDesignParameters {
   /// The attitude-error formulation (file comment); part of the design.
   AttitudeError attitude_error = kDefaultAttitudeError;

@@ -19,12 +19,12 @@
 // The perturbation D_i of Eq. (18) makes the right-hand side of Eqs. (12)-(14) equal to
 // eps_i times the undamped one (Eq. 19). NOTE: the paper's Eq. (38) prints D_i with a
 // "+T A~ - A~^T T" sign pattern that contradicts Eqs. (16)-(18); this code implements
-// the general pattern of Eqs. (16)-(20) (DESIGN.md §3), not Eq. (38).
+// the general pattern of Eqs. (16)-(20) (docs/design.md §3), not Eq. (38).
 // With k_i = 0 the series is the perturbation expansion of the SDRE solution around A0,
 // so ||P - P_SDRE|| = O(||A~, g~||^{K+1}) (verified in verify/tests/theta_d/).
 //
 // K = 0 is allowed and gives the fixed-gain LQR u = -R^-1 B(x,t)^T T0 x -- the
-// "LQR with T0 only" baseline of DESIGN §8 (what theta-D adds over a fixed gain).
+// "LQR with T0 only" baseline of docs/design.md §8 (what theta-D adds over a fixed gain).
 //
 // Cost per call, general (dense) path, n states, m inputs: K Lyapunov solves
 // ((n(n+1)/2)^2 multiply-adds each) plus (1 + 2(i-1)) n^3 for term i (more with g~ != 0).

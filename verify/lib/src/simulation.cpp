@@ -1,4 +1,4 @@
-// run_scenario: the ascent truth simulation loop (DESIGN §6, §9).
+// run_scenario: the ascent truth simulation loop (docs/design.md §6, §9).
 #include "thetad/verify/simulation.hpp"
 
 #include "thetad/verify/controllers.hpp"

@@ -247,7 +247,7 @@ json build_summary(const SummaryConfig& config, const std::vector<RunRecord>& re
     // worst value over the runs (robustness), and on pass rate. A column with a diverged
     // run is not scored on the other metrics (a diverged run stops early, so its RMS errors,
     // torques and saturation time cover less of the flight and would look best; its max
-    // errors and rate cover the whole flight, DESIGN §9) unless every column has one.
+    // errors and rate cover the whole flight, docs/design.md §9) unless every column has one.
     std::vector<char> eligible(nc, 1);
     if (const auto it = worst_by_controller.find("diverged"); it != worst_by_controller.end()) {
       for (std::size_t c = 0; c < nc; ++c) eligible[c] = !(it->second[c] > 0.0) && !std::isnan(it->second[c]) ? 1 : 0;

@@ -2,7 +2,7 @@
 //
 // Every error is an InputError "file:line:column: key 'a.b': what is wrong".
 // A StrictTable remembers the keys read; finish() rejects any key not read
-// (unknown keys are errors, DESIGN §11).
+// (unknown keys are errors, docs/design.md §11).
 #pragma once
 
 #include "thetad/verify/simulation.hpp"

@@ -59,7 +59,7 @@ TEST(DesignFile, DefaultDesignIsTheErrorRotationFile) {
 
 TEST(DesignFile, ShippedDesignIsTheRecoveredPaperDesign) {
   const tv::DesignFile f = tv::load_design_file(tv::paper_design_file());
-  const thetad::RlvDesignParameters dflt;  // DESIGN §5 values
+  const thetad::RlvDesignParameters dflt;  // docs/design.md §5 values
   EXPECT_EQ(f.model, "rlv_attitude");
   EXPECT_EQ(f.parameters.attitude_error, thetad::AttitudeError::EulerDifference);  // the paper's
   EXPECT_EQ(f.source, tv::paper_design_file().string());

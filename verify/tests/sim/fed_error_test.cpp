@@ -1,6 +1,6 @@
 // The history's fed_err_<axis>_deg columns (FlightController::fed_error, issue 11 item 5) are
 // the error each controller computed from the sensed data it was given, and the maxima of a
-// run that diverges before settle_time_s (DESIGN §9).
+// run that diverges before settle_time_s (docs/design.md §9).
 #include "thetad/verify/simulation.hpp"
 
 #include "thetad/verify/controllers.hpp"
@@ -161,7 +161,7 @@ TEST(FedError, EulerDifferenceFedErrorDiffersFromTheTruthErrorAtLiftOff) {
   EXPECT_TRUE(found) << "the euler_difference error never exceeded 45 deg in roll or yaw";
 }
 
-// DESIGN §9: a run stops at the first control cycle where the truth error exceeds 45 deg on
+// docs/design.md §9: a run stops at the first control cycle where the truth error exceeds 45 deg on
 // an axis, a body rate exceeds 30 deg/s, or the state is not finite. That sample is part of
 // the flight, so a run that diverges -- even before settle_time_s -- reports maxima that show
 // it: max error > 45 deg or max rate > 30 deg/s (the state stays finite here), never 0.

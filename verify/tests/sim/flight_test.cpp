@@ -153,7 +153,7 @@ TEST(Flight, DispersionSeedsDrawDifferentInitialAttitudes) {
   EXPECT_TRUE(differ);
 }
 
-// DESIGN §5: theta-D lies between the fixed-gain LQR (T0) and SDRE. After the
+// docs/design.md §8: theta-D lies between the fixed-gain LQR (T0) and SDRE. After the
 // pitch-over (t >= 20 s, away from the launch singularity) its torques must be
 // closer to an SDRE shadow's than the LQR's are.
 TEST(Flight, ThetaDTorquesAreCloserToSdreThanLqrAfterThePitchOver) {

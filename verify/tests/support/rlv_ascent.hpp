@@ -3,7 +3,7 @@
 // 90° at launch to ~23° at 187.5 s (θc = 20° + 70°·e^{−t/70 s}), with attitude errors of
 // ~1°, body rates of ~0.5°/s and integral errors as slow sinusoids, and an inertia that
 // shrinks linearly by 45% (orders of magnitude of data/vehicle/x33_synthetic.toml).
-// 50 Hz control cycles (DESIGN §6).
+// 50 Hz control cycles (docs/design.md §6).
 #pragma once
 
 #include <Eigen/Core>

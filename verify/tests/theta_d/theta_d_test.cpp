@@ -48,7 +48,7 @@ Eigen::Matrix3d x33_like_inertia() {
   return I;
 }
 
-// W_i of DESIGN §3 / Eqs. (12)-(14) from the terms T_0..T_{i-1}, written independently of
+// W_i of docs/design.md §3 / Eqs. (12)-(14) from the terms T_0..T_{i-1}, written independently of
 // the controller (dynamic matrices, straight loops).
 MatrixXd reference_rhs(int i, const std::vector<MatrixXd>& T, const MatrixXd& At, const MatrixXd& M1,
                        const MatrixXd& M2, const MatrixXd& G0) {

@@ -1,6 +1,6 @@
 // Matrix-sign-function solver of the continuous algebraic Riccati equation (CARE),
 //     Aᵀ X + X A − X G X + Q = 0,   G = B R⁻¹ Bᵀ ⪰ 0,  Q ⪰ 0,
-// one of the "fastest honest SDRE variants" of DESIGN §4 (the reference is the Schur
+// one of the "fastest honest SDRE variants" of docs/design.md §4 (the reference is the Schur
 // method of thetad/care.hpp).
 //
 // Algorithm (Roberts 1971/1980; Byers 1987; Gardiner & Laub 1986):

@@ -1,7 +1,7 @@
 // Newton–Kleinman solver of the continuous algebraic Riccati equation (CARE),
 //     Aᵀ X + X A − X G X + Q = 0,   G = B R⁻¹ Bᵀ ⪰ 0,  Q ⪰ 0,
 // warm-started from the previous call's solution: the SDRE variant an expert would fly
-// when consecutive control cycles see nearby F(x, t) (DESIGN §4).
+// when consecutive control cycles see nearby F(x, t) (docs/design.md §4).
 //
 // Algorithm (Kleinman 1968, IEEE TAC 13(1)): Newton's method on the Riccati map. From a
 // stabilizing X_k (A − G X_k Hurwitz),

@@ -1,4 +1,4 @@
-// thetad/reference/pid.hpp -- the gain-scheduled PID attitude baseline (DESIGN §8).
+// thetad/reference/pid.hpp -- the gain-scheduled PID attitude baseline (docs/design.md §8).
 //
 // Per-axis PID on the Euler tracking error e (rad) and the body rate omega (rad/s):
 //   u_i = -( Kp_i(s) e_i + Ki_i(s) integral(e_i) dt + Kd_i(s) omega_i ),   i = roll, pitch, yaw

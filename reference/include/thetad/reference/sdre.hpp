@@ -1,6 +1,6 @@
 // thetad/reference/sdre.hpp -- the online SDRE controller theta-D is checked against.
 //
-// Equation (DESIGN §4; paper Appendix, Eq. A1): at every call, for the current (x, t),
+// Equation (docs/design.md §4; paper Appendix, Eq. A1): at every call, for the current (x, t),
 //   P_SDRE(x,t) = stabilizing solution of F^T P + P F - P G P + Q = 0,
 //   F = F(x,t), G = B(x,t) R^-1 B(x,t)^T   (or the model's constant G, ScheduledG form),
 //   u = -R^-1 B(x,t)^T P_SDRE x            (or model.input_from_costate(x, t, P x, u)).

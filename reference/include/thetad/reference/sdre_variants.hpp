@@ -1,4 +1,4 @@
-// thetad/reference/sdre_variants.hpp -- the faster honest SDRE variants of DESIGN §4, as
+// thetad/reference/sdre_variants.hpp -- the faster honest SDRE variants of docs/design.md §4, as
 // controllers with the interface of SdreController (sdre.hpp).
 //
 // Equation: as SdreController -- at every call P(x,t) solves

@@ -1,4 +1,4 @@
-// The controllers flown in the simulation, behind one interface (DESIGN §8).
+// The controllers flown in the simulation, behind one interface (docs/design.md §8).
 //
 // Every controller receives what a flight computer has: the sensed Euler angles
 // and body rates, the commanded Euler angles, the inertia I(t) it believes (the
@@ -56,7 +56,7 @@ class FlightController {
 };
 
 /// Builds a controller. theta-D / LQR / SDRE read the design (`design_file`, ""
-/// = data/designs/rlv_ascent.toml; LQR = the same design with K = 0); PID reads
+/// = verify::default_design_file(); LQR = the same design with K = 0); PID reads
 /// data/pid/x33_pid_gains.toml. Throws InputError for a bad file.
 /// The synthesized controller (file parse, T0 CARE, Lyapunov operator) is kept in a
 /// process-wide cache keyed by (kind, dt, file path, the fingerprint of its bytes),

@@ -43,7 +43,7 @@ struct DesignFile {
   [[nodiscard]] RlvAttitudeModel make_model() const { return make_rlv_model(parameters); }
   /// The theta-D design (ScheduledG form).
   [[nodiscard]] ThetaDDesign<9, 3> make_design() const { return make_rlv_design(parameters); }
-  /// The same design with terms = 0: the LQR-with-T0-only baseline (DESIGN §8).
+  /// The same design with terms = 0: the LQR-with-T0-only baseline (docs/design.md §8).
   [[nodiscard]] ThetaDDesign<9, 3> make_lqr_design() const;
 };
 

@@ -1,4 +1,4 @@
-// The 12 X-33 effectors and the control allocator (DESIGN §6, issue 4 item 3).
+// The 12 X-33 effectors and the control allocator (docs/design.md §6, issue 4 item 3).
 //
 // Effectiveness: column j of the 3x12 matrix B maps effector j's position to body
 // torque (L, M, N): aerosurfaces qbar * moment_j [N m/rad] (effectiveness

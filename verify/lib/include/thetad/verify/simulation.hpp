@@ -1,5 +1,5 @@
 // The ascent truth simulation: scenario catalog, one run of one controller on one
-// scenario, its metrics, history and pass/fail criteria (DESIGN §6-9, issue 4).
+// scenario, its metrics, history and pass/fail criteria (docs/design.md §6-9, issue 4).
 //
 // The truth model (truth_model.hpp) is richer than the controllers' design model
 // (Eqs. 21-29): rigid-body rotation with time-varying inertia including the
@@ -183,7 +183,7 @@ struct RunOptions {
   /// Only meaningful for ThetaD; costs one Schur CARE per cycle.
   bool compare_with_sdre = false;
   double sim_rate_hz = 200.0;      ///< RK4 rate, >= 200, an integer multiple of 50
-  std::filesystem::path design_file{};  ///< "" = data/designs/rlv_ascent.toml
+  std::filesystem::path design_file{};  ///< "" = default_design_file() (design_file.hpp)
   std::filesystem::path vehicle_dir{};  ///< "" = data/vehicle
   void validate() const;           ///< throws InputError
 };
@@ -195,7 +195,7 @@ struct AxisStats {
 
 struct Metrics {
   /// error rotation q_c^-1 q as 3-2-1 angles, after settle time (RMS always; the maxima of a
-  /// diverged run cover the whole flight, settle time included -- DESIGN §9)
+  /// diverged run cover the whole flight, settle time included -- docs/design.md §9)
   AxisStats euler_error_deg;
   double max_euler_error_deg = 0;        ///< max over axes, outside the thrust-reduction window
   double max_euler_error_window_deg = 0; ///< max over axes, inside the window

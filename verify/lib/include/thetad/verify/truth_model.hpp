@@ -1,5 +1,5 @@
 // Rigid-body rotational truth model: attitude quaternion + body rates, time-varying
-// inertia, fixed-step RK4 (DESIGN §6).
+// inertia, fixed-step RK4 (docs/design.md §6).
 //
 // Conventions: q maps body to the launch (inertial, north-east-down) frame,
 // v_launch = q * v_body; q-dot = 1/2 q (x) [0, omega]. Euler angles are the
@@ -78,7 +78,7 @@ void rk4_step(RigidBodyState& s, const Eigen::Vector3d& torque, const FactoredIn
 [[nodiscard]] Eigen::Matrix3d euler_rate_matrix(const Eigen::Vector3d& euler) noexcept;
 /// Tracking error angles: the 3-2-1 angles of the error rotation q_c^-1 (x) q,
 /// each in (-pi, pi]. Equals gamma - gamma_c to first order away from gimbal
-/// lock and stays small and continuous near it (DESIGN §5).
+/// lock and stays small and continuous near it (docs/design.md §5).
 [[nodiscard]] Eigen::Vector3d error_angles(const Eigen::Quaterniond& q, const Eigen::Quaterniond& q_cmd) noexcept;
 
 }  // namespace thetad::verify
