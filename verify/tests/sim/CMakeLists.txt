@@ -7,4 +7,4 @@ thetad_add_gtest(thetad_sim_cli_test SOURCES simulate_cli_test.cpp LIBS thetad::
 target_compile_definitions(thetad_sim_cli_test PRIVATE THETAD_EXE="$<TARGET_FILE:thetad>")
 add_dependencies(thetad_sim_cli_test thetad)
 thetad_add_gtest(thetad_sim_kinematics_test SOURCES kinematics_test.cpp LIBS thetad::verify LABELS sim)
-thetad_add_gtest(thetad_sim_fed_error_test SOURCES fed_error_test.cpp LIBS thetad::verify thetad_alloc_counter LABELS sim)
+thetad_add_gtest(thetad_sim_fed_error_test SOURCES fed_error_test.cpp LIBS thetad::verify LABELS sim)

@@ -8,7 +8,6 @@
 
 #include <thetad/rlv_model.hpp>
 
-#include "alloc_counter.hpp"
 
 #include <gtest/gtest.h>
 
@@ -208,25 +207,5 @@ TEST(EarlyDivergence, NonDivergedRunsStillIgnoreTheSettleTransient) {
   EXPECT_TRUE(r.passed);
 }
 
-// The accessor and the fed-error columns keep the loop allocation-free with the history on
-// (its rows are allocated before the loop): a run 1.7 times longer allocates as much.
-TEST(FedError, RecordingTheFedErrorDoesNotAllocateInTheLoop) {
-  auto count = [](const char* id, ControllerKind k) {
-    RunOptions o;
-    o.controller = k;
-    o.record_history = true;
-    const Scenario& s = find_scenario(catalog(), id);
-    (void)run_scenario(s, o);  // warm the process-wide caches
-    const std::uint64_t before = thetad::test::malloc_count();
-    const RunResult r = run_scenario(s, o);
-    const std::uint64_t n = thetad::test::malloc_count() - before;
-    EXPECT_FALSE(r.metrics.diverged);
-    return std::pair<std::uint64_t, double>(n, r.metrics.cutoff_time_s);
-  };
-  for (ControllerKind k : {ControllerKind::ThetaD, ControllerKind::Pid}) {
-    const auto [n_short, t_short] = count("S01", k);
-    const auto [n_long, t_long] = count("S02", k);
-    EXPECT_GT(t_long, 1.5 * t_short);
-    EXPECT_EQ(n_short, n_long);
-  }
-}
+// (That recording the fed error keeps the loop allocation-free is checked with the history
+// on by Flight.TheSimulationLoopDoesNotAllocate, flight_test.cpp.)

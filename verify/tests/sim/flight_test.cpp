@@ -185,25 +185,30 @@ TEST(Flight, ThetaDTorquesAreCloserToSdreThanLqrAfterThePitchOver) {
 // The integration loop allocates nothing: a run 1.7 times longer (PPO at 30 s: 345 s
 // against 200 s) makes exactly as many heap allocations (all of them in the set-up).
 // The vehicle and the synthesized controller are cached per process on first use
-// (controllers.hpp), so one unmeasured run fills the caches first.
+// (controllers.hpp), so one unmeasured run fills the caches first. With the history on
+// too: its rows (fed-error columns included, FlightController::fed_error) are allocated
+// before the loop.
 TEST(Flight, TheSimulationLoopDoesNotAllocate) {
-  auto count = [](const char* id, ControllerKind k) {
-    RunOptions o;
-    o.controller = k;
-    o.record_history = false;
-    const Scenario s = find_scenario(catalog(), id);
-    (void)run_scenario(s, o);  // warm the process-wide caches
-    const std::uint64_t before = thetad::test::malloc_count();
-    const RunResult r = run_scenario(s, o);
-    const std::uint64_t n = thetad::test::malloc_count() - before;
-    EXPECT_FALSE(r.metrics.diverged);
-    return std::pair<std::uint64_t, double>(n, r.metrics.cutoff_time_s);
-  };
-  for (ControllerKind k : {ControllerKind::ThetaD, ControllerKind::Pid}) {
-    const auto [n_short, t_short] = count("S01", k);
-    const auto [n_long, t_long] = count("S02", k);
-    EXPECT_GT(t_long, 1.5 * t_short);
-    EXPECT_EQ(n_short, n_long);
+  for (bool history : {false, true}) {
+    SCOPED_TRACE(history ? "history on" : "history off");
+    auto count = [history](const char* id, ControllerKind k) {
+      RunOptions o;
+      o.controller = k;
+      o.record_history = history;
+      const Scenario s = find_scenario(catalog(), id);
+      (void)run_scenario(s, o);  // warm the process-wide caches
+      const std::uint64_t before = thetad::test::malloc_count();
+      const RunResult r = run_scenario(s, o);
+      const std::uint64_t n = thetad::test::malloc_count() - before;
+      EXPECT_FALSE(r.metrics.diverged);
+      return std::pair<std::uint64_t, double>(n, r.metrics.cutoff_time_s);
+    };
+    for (ControllerKind k : {ControllerKind::ThetaD, ControllerKind::Pid}) {
+      const auto [n_short, t_short] = count("S01", k);
+      const auto [n_long, t_long] = count("S02", k);
+      EXPECT_GT(t_long, 1.5 * t_short);
+      EXPECT_EQ(n_short, n_long);
+    }
   }
 }
 
