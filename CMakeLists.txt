@@ -23,6 +23,14 @@ list(APPEND CMAKE_MODULE_PATH "${PROJECT_SOURCE_DIR}/cmake")
 include(ThetadWarnings)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+# BLAS/LAPACK: link the generic libblas.so / liblapack.so, which Debian resolves through
+# update-alternatives (reference, OpenBLAS, ...) and ci/test switches with LD_LIBRARY_PATH
+# (docs/design.md §2). Without a vendor, FindBLAS prefers ATLAS's libf77blas/libatlas when they
+# are installed -- libceres-dev pulls in libatlas-base-dev -- and the binaries would then call
+# ATLAS whatever the machine selects. A user may still choose another vendor with -DBLA_VENDOR=.
+if(NOT DEFINED BLA_VENDOR)
+  set(BLA_VENDOR Generic)
+endif()
 find_package(LAPACK REQUIRED)
 
 add_subdirectory(core)
