@@ -4,6 +4,11 @@
 // Exit codes: 0 finished (whatever the pass rate; see summary.json), 2 bad input
 // (nothing written), 130 interrupted by SIGINT/SIGTERM (finished runs kept, no
 // summary.json), 1 the report failed, 3 internal error.
+//
+// Under an MPI launcher (`mpirun -n P thetad campaign ...`, mpi_coordinator.hpp) every rank
+// runs this command: all plan the campaign, rank 0 checks and prepares --out, the ranks
+// share the runs, rank 0 writes summary.json and the report. --shard I/N runs 1/N of the
+// plan (merged by `thetad merge`); --resume continues a campaign in --out.
 #include <unistd.h>
 
 #include <atomic>
@@ -11,13 +16,22 @@
 #include <cstring>
 #include <filesystem>
 #include <iostream>
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <memory>
 #include <optional>
+#include <tuple>
 #include <sstream>
 
 #include <fmt/format.h>
+#include <omp.h>
 
 #include "command.hpp"
+#include "mpi_coordinator.hpp"
+#include "thetad/verify/atomic_file.hpp"
 #include "thetad/verify/campaign.hpp"
+#include "thetad/verify/data_dir.hpp"
 #include "thetad/verify/design_file.hpp"
 #include "thetad/verify/progress.hpp"
 #include "thetad/verify/report.hpp"
@@ -52,8 +66,10 @@ struct CampaignArgs {
   std::string catalog;
   std::vector<std::string> designs;
   std::string out;
+  std::string shard;
   bool no_report = false;
   bool force = false;
+  bool resume = false;
   bool quiet = false;
 };
 
@@ -103,14 +119,66 @@ void check_out_dir(const fs::path& out, bool force) {
 
 void clear_campaign_dir(const fs::path& out) {
   for (const char* name : {"summary.json", "timing.json", "report.md", "campaign.json"}) fs::remove(out / name);
-  for (const char* name : {"runs", "plots"}) fs::remove_all(out / name);
+  for (const char* name : {"runs", "plots", "timing"}) fs::remove_all(out / name);
 }
+
+// "I/N" -> (I, N).
+std::pair<int, int> parse_shard(const std::string& s) {
+  int i = 0, n = 0;
+  char tail = 0;
+  if (std::sscanf(s.c_str(), "%d/%d%c", &i, &n, &tail) != 2 || n < 1 || i < 1 || i > n) {
+    throw tv::InputError(fmt::format("--shard: expected I/N with 1 <= I <= N (e.g. 2/3), got '{}'", s));
+  }
+  return {i, n};
+}
+
+// The value at a dotted path of a campaign.json ("designs.0.path"), as JSON text.
+std::string value_at(const nlohmann::json& j, const std::string& dotted) {
+  const nlohmann::json* p = &j;
+  std::stringstream ss(dotted);
+  std::string part;
+  while (std::getline(ss, part, '.')) {
+    if (p->is_object() && p->contains(part)) {
+      p = &(*p)[part];
+    } else if (p->is_array() && !part.empty() && std::all_of(part.begin(), part.end(), ::isdigit) &&
+               std::stoul(part) < p->size()) {
+      p = &(*p)[std::stoul(part)];
+    } else {
+      return "(absent)";
+    }
+  }
+  return p->dump();
+}
+
+// --resume: `out` must hold a campaign whose campaign.json is what this command line resolves to.
+void check_resume(const fs::path& out, const tv::CampaignPlan& plan) {
+  const fs::path file = out / "campaign.json";
+  std::error_code ec;
+  if (!fs::is_regular_file(file, ec)) {
+    throw tv::InputError(fmt::format("--resume: {} not found: --out {} is not a campaign directory", file.string(), out.string()));
+  }
+  nlohmann::json recorded;
+  try {
+    std::ifstream in(file);
+    recorded = nlohmann::json::parse(in);
+  } catch (const std::exception& e) {
+    throw tv::InputError(fmt::format("--resume: {}: not valid JSON: {}", file.string(), e.what()));
+  }
+  const nlohmann::json now = tv::plan_to_json(plan);
+  const std::string key = tv::first_difference(recorded, now);
+  if (!key.empty()) {
+    throw tv::InputError(fmt::format("--resume: the configuration differs from {} at '{}': recorded {}, now {}",
+                                     file.string(), key, value_at(recorded, key), value_at(now, key)));
+  }
+}
+
+int run(const CampaignArgs& args);
 
 thetad::cli::Action setup_campaign(CLI::App& app) {
   auto a = std::make_shared<CampaignArgs>();
   auto* sub = app.add_subcommand("campaign", "Monte Carlo campaign: N dispersed runs of each scenario per controller");
   sub->add_option("--config", a->config,
-                  "campaign TOML file (default: " THETAD_DATA_DIR "/campaigns/default.toml)");
+                  "campaign TOML file (default: " + (tv::data_dir() / "campaigns" / "default.toml").string() + ")");
   sub->add_option("--scenarios", a->scenarios, "comma-separated scenario IDs, or 'all'");
   sub->add_option("--controllers", a->controllers, "comma-separated: thetad,sdre,lqr,pid");
   sub->add_option("--runs", a->runs, "Monte Carlo runs per scenario and controller (>= 1)");
@@ -128,13 +196,46 @@ thetad::cli::Action setup_campaign(CLI::App& app) {
   sub->add_option("--out", a->out, "output directory (created; must be empty unless --force)")->required();
   sub->add_flag("--no-report", a->no_report, "do not run `thetad report` at the end");
   sub->add_flag("--force", a->force, "replace a previous campaign in --out");
+  sub->add_flag("--resume", a->resume,
+                "continue the campaign in --out (same configuration): skip finished runs, redo the others");
+  sub->add_option("--shard", a->shard, "run shard I of N (I/N): a deterministic 1/N of the runs; combine with `thetad merge`");
   sub->add_flag("--quiet,-q", a->quiet, "no progress bar and no summary table");
 
-  return [a]() -> int {
-    tv::CampaignPlan plan;
-    const fs::path out(a->out);
+  return [a]() -> int { return run(*a); };
+}
+
+}  // namespace
+
+THETAD_REGISTER_COMMAND("campaign", setup_campaign);
+
+namespace {
+int run(const CampaignArgs& args) {
+  const CampaignArgs* a = &args;
+  // MPI only under a launcher, and only for this subcommand.
+  std::unique_ptr<thetad::cli::MpiWorld> world;
+  if (thetad::cli::launched_by_mpi()) {
+    if (!thetad::cli::mpi_available()) {
+      std::cerr << "thetad campaign: error: started by an MPI launcher, but this thetad was built without MPI "
+                   "(THETAD_MPI=OFF); run it without mpirun, or split the campaign with --shard I/N\n";
+      return thetad::cli::kExitBadInput;
+    }
     try {
-      const fs::path cfg_file = a->config.empty() ? fs::path(THETAD_DATA_DIR) / "campaigns" / "default.toml" : fs::path(a->config);
+      world = std::make_unique<thetad::cli::MpiWorld>();
+    } catch (const std::exception& e) {
+      std::cerr << "thetad campaign: error: MPI: " << e.what() << '\n';
+      return thetad::cli::kExitInternal;
+    }
+  }
+  const int rank = world ? world->rank() : 0;
+  const int nranks = world ? world->size() : 1;
+  const bool lead = rank == 0;
+  const bool quiet = a->quiet || !lead;
+  tv::CampaignPlan plan;
+  const fs::path out(a->out);
+  std::string error;  // bad input, reported by rank 0
+  try {
+    {
+      const fs::path cfg_file = a->config.empty() ? tv::data_dir() / "campaigns" / "default.toml" : fs::path(a->config);
       tv::CampaignConfig cfg = tv::load_campaign_config(cfg_file);
       if (!a->scenarios.empty()) cfg.scenarios = a->scenarios == "all" ? std::vector<std::string>{"all"} : split_list(a->scenarios);
       if (!a->controllers.empty()) cfg.controllers = split_list(a->controllers);
@@ -158,30 +259,70 @@ thetad::cli::Action setup_campaign(CLI::App& app) {
           cfg.designs.emplace_back(d);
         }
       }
+      if (!a->shard.empty()) std::tie(cfg.shard_index, cfg.shard_count) = parse_shard(a->shard);
+      if (a->resume && a->force) throw tv::InputError("--resume and --force exclude each other");
       plan = tv::plan_campaign(cfg);
-      check_out_dir(out, a->force);
+    }
+  } catch (const tv::InputError& e) {
+    error = e.what();
+  }
+  // Every rank planned the same campaign (or failed alike); rank 0 alone looks at --out.
+  if (world && world->any(!error.empty())) {
+    if (lead || !error.empty()) std::cerr << "thetad campaign: error: " << error << '\n';
+    return thetad::cli::kExitBadInput;
+  }
+  if (!error.empty()) {
+    std::cerr << "thetad campaign: error: " << error << '\n';
+    return thetad::cli::kExitBadInput;
+  }
+  int status = thetad::cli::kExitOk;
+  if (lead) {
+    try {
+      if (a->resume) {
+        check_resume(out, plan);
+      } else {
+        check_out_dir(out, a->force);
+      }
     } catch (const tv::InputError& e) {
       std::cerr << "thetad campaign: error: " << e.what() << '\n';
-      return thetad::cli::kExitBadInput;
+      status = thetad::cli::kExitBadInput;
     }
-
-    try {
-      std::error_code ec;
-      if (fs::exists(out) && !fs::is_empty(out)) clear_campaign_dir(out);
-      fs::create_directories(out, ec);
-      if (ec) {
-        std::cerr << "thetad campaign: error: --out " << out.string() << ": " << ec.message() << '\n';
-        return thetad::cli::kExitBadInput;
+    if (status == thetad::cli::kExitOk && !a->resume) {
+      try {
+        std::error_code ec;
+        if (fs::exists(out) && !fs::is_empty(out)) clear_campaign_dir(out);
+        fs::create_directories(out, ec);
+        if (ec) {
+          std::cerr << "thetad campaign: error: --out " << out.string() << ": " << ec.message() << '\n';
+          status = thetad::cli::kExitBadInput;
+        } else {
+          tv::write_file_atomic(out / "campaign.json", tv::dump_json(tv::plan_to_json(plan)));
+        }
+      } catch (const std::exception& e) {
+        std::cerr << "thetad campaign: error: --out " << out.string() << ": " << e.what() << '\n';
+        status = thetad::cli::kExitBadInput;
       }
-    } catch (const std::exception& e) {
-      std::cerr << "thetad campaign: error: --out " << out.string() << ": " << e.what() << '\n';
-      return thetad::cli::kExitBadInput;
     }
+  }
+  if (world) status = world->broadcast(status);
+  if (status != thetad::cli::kExitOk) return status;
 
+  {
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
-    const bool bar = !a->quiet && tv::ProgressBar::stderr_is_terminal();
-    if (!a->quiet) {
+    const bool bar = !quiet && tv::ProgressBar::stderr_is_terminal();
+    const std::vector<std::size_t> pending = lead ? tv::pending_tasks(plan, out) : std::vector<std::size_t>{};
+    if (!quiet) {
+      if (a->resume) {
+        std::cerr << fmt::format("thetad campaign: resuming {}: {} of {} runs{} still to fly\n", out.string(),
+                                 pending.size(), tv::shard_tasks(plan).size(),
+                                 plan.config.shard_count > 1 ? fmt::format(" of shard {}", a->shard) : "");
+      }
+      if (plan.config.shard_count > 1) {
+        std::cerr << fmt::format("thetad campaign: shard {}/{}: {} of the {} runs\n", plan.config.shard_index,
+                                 plan.config.shard_count, tv::shard_tasks(plan).size(), plan.total_runs());
+      }
+      if (world) std::cerr << fmt::format("thetad campaign: {} MPI ranks\n", nranks);
       std::cerr << fmt::format("thetad campaign: {} scenarios x {} controller x design pairs x {} runs = {} runs -> {}\n",
                                plan.scenarios.size(), plan.pairs.size(), plan.config.runs, plan.total_runs(),
                                out.string());
@@ -191,11 +332,63 @@ thetad::cli::Action setup_campaign(CLI::App& app) {
       }
     }
     tv::CampaignOutcome r;
+    tv::CampaignHooks hooks;
+    hooks.stop = &g_stop;
+    hooks.progress_bar = bar;
+    hooks.write_config = false;  // written above, before any rank starts
+    hooks.rank = rank;
+    std::unique_ptr<thetad::cli::TaskDispatcher> dispatcher;
+    if (world) {
+      dispatcher = std::make_unique<thetad::cli::TaskDispatcher>(*world, pending, &g_stop);
+      hooks.next_task = [d = dispatcher.get()] { return d->next(); };
+      hooks.finalize = false;
+    }
+    int failed = 0;  // 2 bad input, 3 a run failed
     try {
-      r = tv::run_campaign(plan, out, tv::CampaignHooks{&g_stop, bar});
+      r = tv::run_campaign(plan, out, hooks);
     } catch (const tv::InputError& e) {
       std::cerr << "thetad campaign: error: " << e.what() << '\n';
-      return thetad::cli::kExitBadInput;
+      failed = thetad::cli::kExitBadInput;
+    } catch (const std::exception& e) {
+      if (!world) throw;
+      std::cerr << fmt::format("thetad campaign: rank {}: internal error: {}\n", rank, e.what());
+      failed = thetad::cli::kExitInternal;
+    }
+    if (world) {
+      dispatcher->finish();
+      if (lead && !quiet) {
+        std::cerr << fmt::format("thetad campaign: rank 0 handled {} coordinator messages ({} pending runs, {} flown on rank 0)\n",
+                                 dispatcher->messages(), pending.size(), r.ran);
+      }
+      const bool any_failed = world->any(failed != 0);
+      int code = 0;
+      if (lead) {
+        if (any_failed) {
+          code = failed != 0 ? failed : thetad::cli::kExitInternal;
+        } else {
+          try {
+            r.total = tv::shard_tasks(plan).size();
+            r.finished = r.total - tv::pending_tasks(plan, out).size();
+            r.complete = r.finished == r.total;
+            if (r.complete && plan.config.shard_count == 1) {
+              const std::size_t ran = r.ran;
+              r = tv::finalize_campaign(plan, out, r.wall_seconds,
+                                        plan.config.jobs > 0 ? plan.config.jobs : omp_get_num_procs(), nranks);
+              r.ran = ran;
+            }
+          } catch (const std::exception& e) {
+            std::cerr << "thetad campaign: internal error: " << e.what() << '\n';
+            code = thetad::cli::kExitInternal;
+          }
+          if (code == 0 && !r.complete) code = kExitInterrupted;
+        }
+      }
+      code = world->broadcast(code);
+      world->finalize();  // before the report forks gnuplot
+      if (!lead) return code;
+      if (code != 0 && code != kExitInterrupted) return code;
+    } else if (failed != 0) {
+      return failed;
     }
     std::signal(SIGINT, SIG_DFL);
     std::signal(SIGTERM, SIG_DFL);
@@ -205,7 +398,14 @@ thetad::cli::Action setup_campaign(CLI::App& app) {
           r.total, (out / "runs").string());
       return kExitInterrupted;
     }
-    if (!a->quiet) {
+    if (plan.config.shard_count > 1) {
+      if (!quiet) {
+        std::cout << fmt::format("shard {}/{}: all {} runs finished in {}; combine the shards with `thetad merge`\n",
+                                 plan.config.shard_index, plan.config.shard_count, r.total, out.string());
+      }
+      return thetad::cli::kExitOk;
+    }
+    if (!quiet) {
       std::cout << fmt::format("campaign: {} runs in {:.1f} s, {} passed ({:.1f}%)\n\n", r.total, r.wall_seconds,
                                r.passed, 100.0 * static_cast<double>(r.passed) / static_cast<double>(r.total));
       std::cout << tv::format_summary_table(r.summary, r.timing) << '\n';
@@ -221,9 +421,6 @@ thetad::cli::Action setup_campaign(CLI::App& app) {
       return thetad::cli::kExitFailure;
     }
     return thetad::cli::kExitOk;
-  };
+  }
 }
-
 }  // namespace
-
-THETAD_REGISTER_COMMAND("campaign", setup_campaign);

@@ -11,6 +11,9 @@ target_include_directories(thetad_verify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_link_libraries(thetad_verify
   PUBLIC thetad::core thetad::reference tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt
   PRIVATE OpenMP::OpenMP_CXX)
-target_compile_definitions(thetad_verify PUBLIC THETAD_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
-                                                 THETAD_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(thetad_verify PUBLIC THETAD_VERSION="${PROJECT_VERSION}")
+# The data directory is looked up at run time (thetad/verify/data_dir.hpp), never compiled
+# in. A build-tree executable finds the source tree's data/ through this marker at the top of
+# the build directory; no install rule copies it, so an installed tool cannot see it.
+file(WRITE ${PROJECT_BINARY_DIR}/thetad-data-dir.txt "${PROJECT_SOURCE_DIR}/data\n")
 thetad_configure_target(thetad_verify)

@@ -1,6 +1,8 @@
 #include "thetad/verify/campaign.hpp"
 
+#include <fcntl.h>
 #include <omp.h>
+#include <unistd.h>
 #if defined(__GLIBC__)
 #include <malloc.h>
 #endif
@@ -8,9 +10,13 @@
 #include <algorithm>
 #include <cctype>
 #include <chrono>
+#include <cerrno>
 #include <cmath>
+#include <cstring>
 #include <fstream>
+#include <limits>
 #include <map>
+#include <mutex>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -77,6 +83,9 @@ void CampaignConfig::validate() const {
   if (scenarios.empty()) throw InputError("scenarios: must name at least one scenario (or \"all\")");
   if (controllers.empty()) throw InputError("controllers: must name at least one controller");
   if (history_scenarios.empty()) throw InputError("history_scenarios: must be \"all\", \"paper\" or a list of IDs");
+  if (shard_count < 1 || shard_index < 1 || shard_index > shard_count) {
+    throw InputError(fmt::format("shard: expected I/N with 1 <= I <= N, got {}/{}", shard_index, shard_count));
+  }
 }
 
 namespace {
@@ -416,6 +425,8 @@ SummaryConfig summary_config(const CampaignPlan& plan) {
   return sc;
 }
 
+}  // namespace
+
 json plan_to_json(const CampaignPlan& plan) {
   json j;
   j["schema"] = "thetad.campaign.config/2";
@@ -444,23 +455,292 @@ json plan_to_json(const CampaignPlan& plan) {
   }
   j["scenarios"] = json::array();
   for (const auto& s : plan.scenarios) j["scenarios"].push_back({{"id", s.id}, {"name", s.name}, {"family", s.family}});
+  if (plan.config.shard_count > 1) j["shard"] = fmt::format("{}/{}", plan.config.shard_index, plan.config.shard_count);
   return j;
 }
 
-std::vector<std::string> failed_names(const RunResult& r) {
-  std::vector<std::string> out;
-  for (const auto& c : r.criteria) {
-    if (!c.passed) out.push_back(c.name);
+namespace {
+void first_difference_into(const json& a, const json& b, const std::string& path, std::string& out) {
+  if (!out.empty()) return;
+  const auto join = [&](const std::string& k) { return path.empty() ? k : path + "." + k; };
+  if (a.is_object() && b.is_object()) {
+    std::set<std::string> keys;
+    for (const auto& [k, v] : a.items()) keys.insert(k);
+    for (const auto& [k, v] : b.items()) keys.insert(k);
+    for (const auto& k : keys) {
+      if (!a.contains(k) || !b.contains(k)) {
+        out = join(k);
+        return;
+      }
+      first_difference_into(a[k], b[k], join(k), out);
+      if (!out.empty()) return;
+    }
+  } else if (a.is_array() && b.is_array() && a.size() == b.size()) {
+    for (std::size_t i = 0; i < a.size() && out.empty(); ++i) first_difference_into(a[i], b[i], join(std::to_string(i)), out);
+  } else if (a != b) {
+    out = path.empty() ? "(the whole file)" : path;
   }
-  return out;
 }
 }  // namespace
 
-CampaignOutcome run_campaign(const CampaignPlan& plan, const fs::path& out_dir, const CampaignHooks& hooks) {
-  const auto t0 = std::chrono::steady_clock::now();
+std::string first_difference(const json& a, const json& b, const std::vector<std::string>& ignore) {
+  json x = a, y = b;
+  for (const auto& k : ignore) {
+    if (x.is_object()) x.erase(k);
+    if (y.is_object()) y.erase(k);
+  }
+  std::string out;
+  first_difference_into(x, y, "", out);
+  return out;
+}
+
+CampaignPlan plan_from_campaign_json(const json& j, const fs::path& file) {
+  CampaignConfig cfg;
+  try {
+    if (j.at("schema").get<std::string>() != "thetad.campaign.config/2") {
+      throw InputError(file.string() + ": " + fmt::format("schema '{}' is not thetad.campaign.config/2", j.at("schema").get<std::string>()));
+    }
+    cfg.seed = j.at("seed").get<std::uint64_t>();
+    cfg.runs = j.at("runs").get<int>();
+    cfg.history_runs = j.at("history_runs").get<int>();
+    cfg.history_rate_hz = j.at("history_rate_hz").get<double>();
+    cfg.compare_with_sdre = j.at("compare_with_sdre").get<bool>();
+    cfg.catalog_dir = j.at("catalog_dir").get<std::string>();
+    cfg.controllers = j.at("controllers").get<std::vector<std::string>>();
+    cfg.scenarios.clear();
+    for (const auto& s : j.at("scenarios")) cfg.scenarios.push_back(s.at("id").get<std::string>());
+    cfg.designs.clear();
+    for (const auto& d : j.at("designs")) cfg.designs.emplace_back(d.at("path").get<std::string>());
+    cfg.history_scenarios = {"all"};  // replaced by the recorded list below
+    if (j.contains("shard")) {
+      const std::string sh = j.at("shard").get<std::string>();
+      if (std::sscanf(sh.c_str(), "%d/%d", &cfg.shard_index, &cfg.shard_count) != 2) {
+        throw InputError(file.string() + ": " + fmt::format("shard: '{}' is not I/N", sh));
+      }
+    }
+  } catch (const json::exception& e) {
+    throw InputError(file.string() + ": " + fmt::format("not a campaign.json: {}", e.what()));
+  }
+  CampaignPlan plan = plan_campaign(cfg);
+  const auto& hs = j.at("history_scenarios");
+  for (std::size_t i = 0; i < plan.scenarios.size(); ++i) {
+    plan.keep_history[i] = std::find(hs.begin(), hs.end(), json(plan.scenarios[i].id)) != hs.end() ? 1 : 0;
+  }
+  const std::string diff = first_difference(plan_to_json(plan), j);
+  if (!diff.empty()) {
+    throw InputError(file.string() + ": " +
+                     fmt::format("'{}' differs from what its catalog and design files give today", diff));
+  }
+  return plan;
+}
+
+namespace {
+
+}  // namespace
+
+// ---------------------------------------------------------------------------
+// Tasks, records from disk, finalization
+// ---------------------------------------------------------------------------
+
+CampaignTask task_of(const CampaignPlan& plan, std::size_t i) {
   const std::size_t nc = plan.pairs.size();
   const auto nr = static_cast<std::size_t>(plan.config.runs);
-  const std::size_t total = plan.total_runs();
+  return {i / (nc * nr), (i / nr) % nc, static_cast<int>(i % nr)};
+}
+
+fs::path task_directory(const CampaignPlan& plan, std::size_t i) {
+  const CampaignTask t = task_of(plan, i);
+  return run_directory(plan.scenarios[t.scenario].id, plan.pairs[t.pair].key, t.run);
+}
+
+std::vector<std::size_t> shard_tasks(const CampaignPlan& plan) {
+  std::vector<std::size_t> out;
+  const auto n = static_cast<std::size_t>(plan.config.shard_count);
+  const auto r = static_cast<std::size_t>(plan.config.shard_index - 1);
+  for (std::size_t i = r; i < plan.total_runs(); i += n) out.push_back(i);
+  return out;
+}
+
+std::vector<std::size_t> pending_tasks(const CampaignPlan& plan, const fs::path& out_dir) {
+  std::vector<std::size_t> out;
+  std::error_code ec;
+  for (const std::size_t i : shard_tasks(plan)) {
+    if (!fs::is_regular_file(out_dir / task_directory(plan, i) / "metrics.json", ec)) out.push_back(i);
+  }
+  return out;
+}
+
+namespace {
+// JSON writes a non-finite number as null; summary.json's ranking treats it as the worst
+// value (NaN), as it did in memory.
+void nulls_to_nan(json& j) {
+  if (j.is_null()) {
+    j = std::numeric_limits<double>::quiet_NaN();
+  } else if (j.is_structured()) {
+    for (auto& v : j) nulls_to_nan(v);
+  }
+}
+
+json read_json_file(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  if (!in) throw std::runtime_error(fmt::format("{}: cannot be read", file.string()));
+  try {
+    return json::parse(in);
+  } catch (const json::exception& e) {
+    throw std::runtime_error(fmt::format("{}: not valid JSON: {}", file.string(), e.what()));
+  }
+}
+}  // namespace
+
+RunRecord load_run_record(const CampaignPlan& plan, std::size_t i, const fs::path& metrics_file) {
+  const CampaignTask t = task_of(plan, i);
+  const json j = read_json_file(metrics_file);
+  RunRecord rec;
+  try {
+    const Scenario& sc = plan.scenarios[t.scenario];
+    const CampaignPair& pair = plan.pairs[t.pair];
+    if (j.at("scenario").get<std::string>() != sc.id || j.at("controller").get<std::string>() != to_string(pair.controller)) {
+      throw std::runtime_error(fmt::format("is the run of {} {}, not of {} {}", j.at("scenario").get<std::string>(),
+                                           j.at("controller").get<std::string>(), sc.id, pair.key));
+    }
+    rec.scenario = t.scenario;
+    rec.controller = t.pair;
+    rec.run = t.run;
+    rec.seed = j.at("seed").get<std::uint64_t>();
+    if (rec.seed != derive_seed(plan.config.seed, sc.id, t.run)) throw std::runtime_error("seed differs from the plan's");
+    rec.passed = j.at("passed").get<bool>();
+    rec.metrics = j.at("metrics");
+    nulls_to_nan(rec.metrics);
+    for (const auto& c : j.at("criteria")) {
+      if (!c.at("passed").get<bool>()) rec.failed_criteria.push_back(c.at("name").get<std::string>());
+    }
+    const json& cut = rec.metrics.at("cutoff_time_s");
+    rec.simulated_seconds = cut.is_number() ? cut.get<double>() : 0.0;
+  } catch (const json::exception& e) {
+    throw std::runtime_error(fmt::format("{}: unexpected content: {}", metrics_file.string(), e.what()));
+  } catch (const std::runtime_error& e) {
+    throw std::runtime_error(fmt::format("{}: {}", metrics_file.string(), e.what()));
+  }
+  return rec;
+}
+
+namespace {
+// Timing records from DIR/timing/*.jsonl: one line per run a process finished. A process
+// killed mid-line leaves a truncated last line, which is skipped; a run timed twice keeps
+// its first line (files in name order).
+std::vector<RunRecord> load_timing_records(const CampaignPlan& plan, const fs::path& out_dir) {
+  std::map<std::string, std::size_t> scenario_index, pair_index;
+  for (std::size_t s = 0; s < plan.scenarios.size(); ++s) scenario_index[plan.scenarios[s].id] = s;
+  for (std::size_t c = 0; c < plan.pairs.size(); ++c) pair_index[plan.pairs[c].key] = c;
+  std::vector<fs::path> logs;
+  std::error_code ec;
+  if (fs::is_directory(out_dir / "timing", ec)) {
+    for (const auto& e : fs::directory_iterator(out_dir / "timing")) {
+      if (e.path().extension() == ".jsonl") logs.push_back(e.path());
+    }
+  }
+  std::sort(logs.begin(), logs.end());
+  std::set<std::size_t> seen;
+  std::vector<RunRecord> out;
+  for (const auto& log : logs) {
+    std::ifstream in(log);
+    std::string line;
+    while (std::getline(in, line)) {
+      const json j = json::parse(line, nullptr, false);
+      if (j.is_discarded() || !j.is_object()) continue;
+      const auto s = scenario_index.find(j.value("scenario", std::string()));
+      const auto c = pair_index.find(j.value("pair", std::string()));
+      const int k = j.value("run", -1);
+      if (s == scenario_index.end() || c == pair_index.end() || k < 0 || k >= plan.config.runs) continue;
+      const std::size_t i = (s->second * plan.pairs.size() + c->second) * static_cast<std::size_t>(plan.config.runs) +
+                            static_cast<std::size_t>(k);
+      if (!seen.insert(i).second) continue;
+      RunRecord r;
+      r.scenario = s->second;
+      r.controller = c->second;
+      r.run = k;
+      r.simulated_seconds = j.value("simulated_s", 0.0);
+      r.wall_seconds = j.value("wall_s", 0.0);
+      r.metrics = {{"controller_ns_mean", j.value("controller_ns_mean", 0.0)},
+                   {"controller_ns_max", j.value("controller_ns_max", 0.0)}};
+      out.push_back(std::move(r));
+    }
+  }
+  return out;
+}
+
+// The append-only timing log of one process (DIR/timing/<rank>-<pid>-<start ns>.jsonl).
+class TimingLog {
+ public:
+  TimingLog(const fs::path& out_dir, int rank) {
+    const auto ns = std::chrono::duration_cast<std::chrono::nanoseconds>(
+                        std::chrono::system_clock::now().time_since_epoch()).count();
+    const fs::path dir = out_dir / "timing";
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    path_ = dir / fmt::format("{:04d}-{}-{}.jsonl", rank, static_cast<long>(::getpid()), ns);
+    fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw std::runtime_error(fmt::format("cannot open {}: {}", path_.string(), std::strerror(errno)));
+  }
+  TimingLog(const TimingLog&) = delete;
+  TimingLog& operator=(const TimingLog&) = delete;
+  ~TimingLog() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  // One write(2) per line on an O_APPEND descriptor: lines of concurrent workers never interleave.
+  void append(const json& line) {
+    const std::string text = line.dump() + "\n";
+    if (::write(fd_, text.data(), text.size()) != static_cast<ssize_t>(text.size())) {
+      throw std::runtime_error(fmt::format("cannot write {}", path_.string()));
+    }
+  }
+
+ private:
+  fs::path path_;
+  int fd_ = -1;
+};
+
+void remove_temporaries(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (is_temporary_name(e.path().filename().string())) fs::remove(e.path(), ec);
+  }
+}
+}  // namespace
+
+CampaignOutcome finalize_campaign(const CampaignPlan& plan, const fs::path& out_dir, double wall_seconds, int jobs,
+                                  int processes) {
+  CampaignOutcome out;
+  out.total = plan.total_runs();
+  std::vector<RunRecord> records;
+  records.reserve(out.total);
+  for (std::size_t i = 0; i < out.total; ++i) {
+    const fs::path m = out_dir / task_directory(plan, i) / "metrics.json";
+    std::error_code ec;
+    if (!fs::is_regular_file(m, ec)) throw std::runtime_error(fmt::format("{}: missing (run not finished)", m.string()));
+    records.push_back(load_run_record(plan, i, m));
+  }
+  out.finished = out.total;
+  out.ran = 0;
+  out.passed = static_cast<std::size_t>(std::count_if(records.begin(), records.end(), [](const RunRecord& r) { return r.passed; }));
+  out.wall_seconds = wall_seconds;
+  const SummaryConfig sc = summary_config(plan);
+  out.summary = build_summary(sc, records);
+  out.timing = build_timing(sc, load_timing_records(plan, out_dir), wall_seconds, jobs);
+  out.timing["processes"] = processes;
+  write_file_atomic(out_dir / "timing.json", out.timing.dump(2) + "\n");
+  write_file_atomic(out_dir / "summary.json", out.summary.dump(2) + "\n");
+  out.complete = true;
+  return out;
+}
+
+// ---------------------------------------------------------------------------
+// Running
+// ---------------------------------------------------------------------------
+
+CampaignOutcome run_campaign(const CampaignPlan& plan, const fs::path& out_dir, const CampaignHooks& hooks) {
+  const auto t0 = std::chrono::steady_clock::now();
   const int jobs = plan.config.jobs > 0 ? plan.config.jobs : omp_get_num_procs();
   // The workers are the parallelism: a threaded BLAS inside them only competes for the cores
   // (thetad/lapack_backend.hpp). Process-wide, before the first worker starts.
@@ -470,24 +750,35 @@ CampaignOutcome run_campaign(const CampaignPlan& plan, const fs::path& out_dir, 
   mallopt(M_TRIM_THRESHOLD, 256 << 20);
 #endif
 
-  write_file_atomic(out_dir / "campaign.json", dump_json(plan_to_json(plan)));
+  if (hooks.write_config) write_file_atomic(out_dir / "campaign.json", dump_json(plan_to_json(plan)));
 
-  std::vector<RunRecord> records(total);
-  std::vector<char> done(total, 0);
-  std::vector<std::string> errors(total);
-  ProgressBar bar(total, hooks.progress_bar);
+  // Without a coordinator this process runs every pending task of its shard, in task order.
+  const std::vector<std::size_t> pending = hooks.next_task ? std::vector<std::size_t>{} : pending_tasks(plan, out_dir);
+  std::atomic<std::size_t> cursor{0};
+  const auto next = [&]() -> std::optional<std::size_t> {
+    if (hooks.next_task) return hooks.next_task();
+    const std::size_t j = cursor.fetch_add(1, std::memory_order_relaxed);
+    if (j >= pending.size()) return std::nullopt;
+    return pending[j];
+  };
 
-  // Task i = (scenario s, pair c, run k) with i = (s * nc + c) * nr + k.
-  // Dynamic scheduling; every result lands in its own slot, so order is irrelevant.
-#pragma omp parallel for schedule(dynamic, 1) num_threads(jobs)
-  for (long i = 0; i < static_cast<long>(total); ++i) {
-    if (hooks.stop != nullptr && hooks.stop->load(std::memory_order_relaxed)) continue;
-    const auto ui = static_cast<std::size_t>(i);
-    const std::size_t s = ui / (nc * nr), c = (ui / nr) % nc;
-    const int k = static_cast<int>(ui % nr);
-    const Scenario& sc = plan.scenarios[s];
-    const CampaignPair& pair = plan.pairs[c];
-    const std::string_view cname = pair.key;
+  TimingLog timing_log(out_dir, hooks.rank);
+  std::mutex mu;  // errors, counters
+  std::map<std::size_t, std::string> errors;  // by task index: the first by run order is thrown
+  std::size_t ran = 0, passed = 0;
+  ProgressBar bar(pending.size(), hooks.progress_bar && !hooks.next_task);
+
+  // Dynamic scheduling: each worker takes the next task when it is free.
+#pragma omp parallel num_threads(jobs)
+  for (;;) {
+    if (hooks.stop != nullptr && hooks.stop->load(std::memory_order_relaxed)) break;
+    const std::optional<std::size_t> task = next();
+    if (!task) break;
+    const std::size_t ui = *task;
+    const CampaignTask t = task_of(plan, ui);
+    const Scenario& sc = plan.scenarios[t.scenario];
+    const CampaignPair& pair = plan.pairs[t.pair];
+    const int k = t.run;
     try {
       const auto r0 = std::chrono::steady_clock::now();
       RunOptions opt;
@@ -498,12 +789,13 @@ CampaignOutcome run_campaign(const CampaignPlan& plan, const fs::path& out_dir, 
       opt.seed = derive_seed(plan.config.seed, sc.id, k);
       opt.record_history = true;  // every run: its 1 Hz error trace feeds the Monte Carlo envelopes
       opt.history_rate_hz = plan.config.history_rate_hz;
-      const bool keep_history = k < plan.config.history_runs && plan.keep_history[s] != 0;
+      const bool keep_history = k < plan.config.history_runs && plan.keep_history[t.scenario] != 0;
       opt.compare_with_sdre = keep_history && plan.config.compare_with_sdre && opt.controller == ControllerKind::ThetaD;
       const RunResult r = run_scenario(sc, opt);
       const double run_wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - r0).count();
 
-      const fs::path dir = out_dir / run_directory(sc.id, cname, k);
+      const fs::path dir = out_dir / run_directory(sc.id, pair.key, k);
+      remove_temporaries(dir);  // left by a killed earlier session (--resume)
       if (keep_history) {
         write_file_atomic_via(dir / "history.csv", [&](const fs::path& tmp) { write_history_csv(r.history, tmp); });
       }
@@ -513,47 +805,44 @@ CampaignOutcome run_campaign(const CampaignPlan& plan, const fs::path& out_dir, 
       json metrics = to_json(r, false);
       metrics["design"] = pair.design < 0 ? json(nullptr) : to_json(plan.designs[static_cast<std::size_t>(pair.design)]);
       write_file_atomic(dir / "metrics.json", dump_json(metrics));
-
-      RunRecord& rec = records[ui];
-      rec.scenario = s;
-      rec.controller = c;
-      rec.run = k;
-      rec.seed = opt.seed;
-      rec.passed = r.passed;
-      rec.metrics = to_json(r.metrics, true);
-      rec.failed_criteria = failed_names(r);
-      rec.simulated_seconds = r.metrics.cutoff_time_s;
-      rec.wall_seconds = run_wall;
-      done[ui] = 1;
+      timing_log.append({{"scenario", sc.id},
+                         {"pair", pair.key},
+                         {"run", k},
+                         {"wall_s", run_wall},
+                         {"simulated_s", r.metrics.cutoff_time_s},
+                         {"controller_ns_mean", r.metrics.controller_ns_mean},
+                         {"controller_ns_max", r.metrics.controller_ns_max}});
+      {
+        const std::lock_guard<std::mutex> lock(mu);
+        ++ran;
+        if (r.passed) ++passed;
+      }
       bar.tick(!r.passed);
     } catch (const std::exception& e) {
-      errors[ui] = fmt::format("{} {} run {}: {}", sc.id, cname, k, e.what());
-      done[ui] = 0;
+      {
+        const std::lock_guard<std::mutex> lock(mu);
+        errors.emplace(ui, fmt::format("{} {} run {}: {}", sc.id, pair.key, k, e.what()));
+      }
       bar.tick(true);
     }
   }
   bar.finish();
 
-  for (const auto& e : errors) {
-    if (!e.empty()) throw std::runtime_error(e);
-  }
+  if (!errors.empty()) throw std::runtime_error(errors.begin()->second);
 
   CampaignOutcome out;
-  out.total = total;
-  out.finished = static_cast<std::size_t>(std::count(done.begin(), done.end(), 1));
-  out.passed = static_cast<std::size_t>(std::count_if(records.begin(), records.end(), [&](const RunRecord& r) {
-    return done[static_cast<std::size_t>(&r - records.data())] && r.passed;
-  }));
   out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (out.finished != total) return out;
+  const std::vector<std::size_t> mine = shard_tasks(plan);
+  out.total = mine.size();
+  out.finished = out.total - pending_tasks(plan, out_dir).size();
+  out.ran = ran;
+  out.passed = passed;
+  out.complete = out.finished == out.total;
+  if (!out.complete || !hooks.finalize || plan.config.shard_count > 1) return out;
 
-  const SummaryConfig sc = summary_config(plan);
-  out.summary = build_summary(sc, records);
-  out.timing = build_timing(sc, records, out.wall_seconds, jobs);
-  write_file_atomic(out_dir / "timing.json", out.timing.dump(2) + "\n");
-  write_file_atomic(out_dir / "summary.json", out.summary.dump(2) + "\n");
-  out.complete = true;
-  return out;
+  CampaignOutcome fin = finalize_campaign(plan, out_dir, out.wall_seconds, jobs, 1);
+  fin.ran = ran;
+  return fin;
 }
 
 }  // namespace thetad::verify

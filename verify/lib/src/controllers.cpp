@@ -5,6 +5,7 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
 #include "thetad/verify/controllers.hpp"
+#include "thetad/verify/data_dir.hpp"
 
 #include "thetad/verify/design_file.hpp"
 #include "toml_strict.hpp"
@@ -136,7 +137,7 @@ DesignFile load_design(const std::filesystem::path& file) {
 
 }  // namespace
 
-std::filesystem::path default_pid_file() { return std::filesystem::path(THETAD_DATA_DIR) / "pid" / "x33_pid_gains.toml"; }
+std::filesystem::path default_pid_file() { return data_dir() / "pid" / "x33_pid_gains.toml"; }
 
 std::size_t pid_table_value_count(const std::filesystem::path& file) { return load_pid_file(file).table.value_count(); }
 

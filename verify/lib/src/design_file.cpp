@@ -3,6 +3,7 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 false positive in Eigen rcond (CareSolver<9>)
 #endif
 #include "thetad/verify/design_file.hpp"
+#include "thetad/verify/data_dir.hpp"
 
 #include <cstdint>
 #include <cstdio>
@@ -174,12 +175,12 @@ ThetaDDesign<9, 3> DesignFile::make_lqr_design() const {
 }
 
 std::filesystem::path paper_design_file() {
-  return std::filesystem::path(THETAD_DATA_DIR) / "designs" / "rlv_ascent.toml";
+  return data_dir() / "designs" / "rlv_ascent.toml";
 }
 
 std::filesystem::path default_design_file() {
   // the formulation that flies from the vertical launch (design_file.hpp)
-  return std::filesystem::path(THETAD_DATA_DIR) / "designs" / "rlv_ascent_error_rotation.toml";
+  return data_dir() / "designs" / "rlv_ascent_error_rotation.toml";
 }
 
 DesignFile load_design_file(const std::filesystem::path& file) {

@@ -1,5 +1,6 @@
 // Scenario files (data/scenarios/Sxx_*.toml) -> Scenario; format in data/scenarios/README.md.
 #include "thetad/verify/simulation.hpp"
+#include "thetad/verify/data_dir.hpp"
 
 #include "toml_strict.hpp"
 
@@ -59,7 +60,7 @@ bool Dispersions::any() const noexcept {
          spread(initial_attitude_error_deg) || spread(initial_rate_error_deg_s);
 }
 
-std::filesystem::path default_catalog_dir() { return std::filesystem::path(THETAD_DATA_DIR) / "scenarios"; }
+std::filesystem::path default_catalog_dir() { return data_dir() / "scenarios"; }
 
 Scenario load_scenario(const std::filesystem::path& file) {
   const std::string fname = file.string();

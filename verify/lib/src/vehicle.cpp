@@ -1,4 +1,5 @@
 #include "thetad/verify/vehicle.hpp"
+#include "thetad/verify/data_dir.hpp"
 
 #include "toml_strict.hpp"
 
@@ -117,7 +118,7 @@ Eigen::Matrix3d Vehicle::inertia_slope(double tau) const noexcept {
   return I;
 }
 
-std::filesystem::path default_vehicle_file() { return std::filesystem::path(THETAD_DATA_DIR) / "vehicle" / "x33_synthetic.toml"; }
+std::filesystem::path default_vehicle_file() { return data_dir() / "vehicle" / "x33_synthetic.toml"; }
 
 namespace {
 

@@ -8,11 +8,18 @@ thetad_add_gtest(campaign_unit_test
   TIMEOUT 120)
 
 thetad_add_gtest(campaign_cli_test
-  SOURCES campaign_cli_test.cpp campaign_designs_test.cpp
+  SOURCES campaign_cli_test.cpp campaign_designs_test.cpp campaign_scale_test.cpp
   LIBS thetad::verify
   LABELS campaign cli
-  TIMEOUT 120)
+  TIMEOUT 300)
 target_compile_definitions(campaign_cli_test PRIVATE THETAD_CLI="$<TARGET_FILE:thetad>")
+# campaign_scale_test.cpp: MPI campaigns run through this launcher; empty (tests skipped, or
+# failed under THETAD_REQUIRE_MPI=1) when thetad is built without MPI.
+if(THETAD_MPI)
+  target_compile_definitions(campaign_cli_test PRIVATE THETAD_TEST_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+else()
+  target_compile_definitions(campaign_cli_test PRIVATE THETAD_TEST_MPIEXEC="")
+endif()
 add_dependencies(campaign_cli_test thetad)
 
 thetad_add_gtest(campaign_slow_test

@@ -34,10 +34,14 @@ inline std::string slurp(const std::filesystem::path& p) {
 /// A spawned `thetad` process with stdout/stderr redirected to files.
 class CliProcess {
  public:
-  CliProcess(const std::vector<std::string>& args, const std::filesystem::path& log_dir) : log_dir_(log_dir) {
+  /// Runs `thetad args...`.
+  CliProcess(const std::vector<std::string>& args, const std::filesystem::path& log_dir)
+      : CliProcess(with_cli(args), log_dir, Raw{}) {}
+  struct Raw {};
+  /// Runs `argv` as given (argv[0] a path), e.g. mpirun ... thetad ...
+  CliProcess(const std::vector<std::string>& argv_in, const std::filesystem::path& log_dir, Raw) : log_dir_(log_dir) {
     std::filesystem::create_directories(log_dir_);
-    std::vector<std::string> argv_s{THETAD_CLI};
-    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<std::string> argv_s = argv_in;
     std::vector<char*> argv;
     for (auto& a : argv_s) argv.push_back(a.data());
     argv.push_back(nullptr);
@@ -58,6 +62,11 @@ class CliProcess {
     }
   }
   [[nodiscard]] bool started() const { return pid_ > 0; }
+  static std::vector<std::string> with_cli(const std::vector<std::string>& args) {
+    std::vector<std::string> v{THETAD_CLI};
+    v.insert(v.end(), args.begin(), args.end());
+    return v;
+  }
   void signal(int sig) const { ::kill(pid_, sig); }
   CliResult wait() {
     CliResult r;
@@ -79,6 +88,13 @@ class CliProcess {
 
 inline CliResult run_cli(const std::vector<std::string>& args, const std::filesystem::path& log_dir) {
   CliProcess p(args, log_dir);
+  if (!p.started()) return {};
+  return p.wait();
+}
+
+/// Runs `argv` as given (argv[0] a path).
+inline CliResult run_raw(const std::vector<std::string>& argv, const std::filesystem::path& log_dir) {
+  CliProcess p(argv, log_dir, CliProcess::Raw{});
   if (!p.started()) return {};
   return p.wait();
 }

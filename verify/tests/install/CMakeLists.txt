@@ -12,3 +12,18 @@ add_test(NAME Install.DownstreamProjectFindsPackageBuildsAndRuns
     -P ${CMAKE_CURRENT_SOURCE_DIR}/run_downstream.cmake)
 set_tests_properties(Install.DownstreamProjectFindsPackageBuildsAndRuns PROPERTIES
   LABELS "install" TIMEOUT 600 RUN_SERIAL TRUE)
+
+# The installed `thetad` tool: relocated prefix, data found next to the executable, the
+# .deb's file list (run_installed_tool.cmake).
+# Staged outside the source (and build) tree: in the system temp directory, one per build tree.
+if(TARGET thetad)
+  string(MD5 _stage_hash "${PROJECT_BINARY_DIR}")
+  add_test(NAME Install.RelocatedToolRunsACampaignAndTheDebHoldsToolAndData
+    COMMAND ${CMAKE_COMMAND}
+      -DTHETAD_BUILD_DIR=${PROJECT_BINARY_DIR}
+      -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+      -DSTAGE_DIR=/tmp/thetad-install-test-${_stage_hash}
+      -P ${CMAKE_CURRENT_SOURCE_DIR}/run_installed_tool.cmake)
+  set_tests_properties(Install.RelocatedToolRunsACampaignAndTheDebHoldsToolAndData PROPERTIES
+    LABELS "install" TIMEOUT 600 RUN_SERIAL TRUE)
+endif()

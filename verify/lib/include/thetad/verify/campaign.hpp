@@ -10,16 +10,24 @@
 //                                                   ("pid" always: PID flies no theta-D design)
 //   DIR/runs/<scenario>/<controller>/<run>/trace.csv      1 Hz max |Euler error| per axis (every run)
 //   DIR/runs/<scenario>/<controller>/<run>/history.csv    full history (runs < history_runs only)
+//   DIR/timing/<rank>-<pid>-<start>.jsonl           per process: one line of wall-clock figures per
+//                                                   run it finished (append-only; timing.json's input)
 //   DIR/summary.json, DIR/timing.json               only when every run finished
 //   DIR/report.md, DIR/plots/*.png                  thetad report DIR
 // Every file is written to a temporary sibling and renamed (atomic_file.hpp), so a
 // killed or interrupted campaign leaves only complete files and no summary.json.
+//
+// summary.json is always built from what is on disk -- every run's metrics.json read in
+// plan order (finalize_campaign) -- whether the runs came from one process, from MPI ranks
+// (verify/cli/mpi_coordinator.hpp), from shards merged by `thetad merge` or from several
+// sessions of `thetad campaign --resume`; so it is byte-identical across all of them.
 #pragma once
 
 #include <atomic>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -83,6 +91,10 @@ struct CampaignConfig {
   /// theta-D design files flown side by side; empty = {default_design_file()}. theta-D,
   /// LQR and SDRE (and the SDRE shadow) fly once per design, PID once (it uses none).
   std::vector<std::filesystem::path> designs;
+  /// Shard I of N (`--shard I/N`): this invocation runs the tasks i with i mod N == I - 1
+  /// (task index below), a deterministic, interleaved 1/N of the plan. 1/1: everything.
+  int shard_index = 1;
+  int shard_count = 1;
   /// Throws InputError naming the setting and the violated condition.
   void validate() const;
 };
@@ -122,10 +134,11 @@ struct CampaignPlan {
 
 /// Outcome of run_campaign.
 struct CampaignOutcome {
-  bool complete = false;     ///< every run finished (summary written)
-  std::size_t finished = 0;  ///< runs finished (and written)
-  std::size_t total = 0;
-  std::size_t passed = 0;
+  bool complete = false;     ///< every task of the shard has its metrics.json (unsharded + finalize: summary written)
+  std::size_t finished = 0;  ///< tasks of the shard with a metrics.json in the directory (any session, any process)
+  std::size_t total = 0;     ///< tasks of the shard
+  std::size_t ran = 0;       ///< runs this process flew in this call
+  std::size_t passed = 0;    ///< of the runs this process flew (all runs' when the summary was written)
   double wall_seconds = 0.0;
   nlohmann::json summary;    ///< summary.json content (when complete)
   nlohmann::json timing;     ///< timing.json content (when complete)
@@ -136,6 +149,17 @@ struct CampaignHooks {
   /// run_campaign returns with complete == false (no summary written).
   const std::atomic<bool>* stop = nullptr;
   bool progress_bar = false;  ///< draw a progress bar on stderr
+  /// Where the workers get their tasks (plan task indices); called concurrently by the
+  /// worker threads, must be thread-safe; std::nullopt = no more work. Unset: this process
+  /// runs every pending task (pending_tasks) itself.
+  std::function<std::optional<std::size_t>()> next_task;
+  /// Write DIR/campaign.json first (one process of an MPI campaign does).
+  bool write_config = true;
+  /// When every task of the shard has its metrics.json: write summary.json and timing.json
+  /// (finalize_campaign; unsharded plans only). Off on the ranks of an MPI campaign, whose
+  /// rank 0 finalizes once all ranks are done.
+  bool finalize = true;
+  int rank = 0;  ///< names this process's timing log (DIR/timing/<rank>-...)
 };
 
 /// Runs the plan into `out_dir` (which must exist and be writable), writing each
@@ -147,6 +171,47 @@ struct CampaignHooks {
 /// (measured: ~100 page faults per run, ~4% of a 46 x 25 campaign's wall time).
 [[nodiscard]] CampaignOutcome run_campaign(const CampaignPlan& plan, const std::filesystem::path& out_dir,
                                            const CampaignHooks& hooks = {});
+
+/// Task i of a plan: i = (scenario * pairs + pair) * runs + run.
+struct CampaignTask {
+  std::size_t scenario = 0, pair = 0;
+  int run = 0;
+};
+[[nodiscard]] CampaignTask task_of(const CampaignPlan& plan, std::size_t i);
+/// runs/<scenario>/<pair key>/<run> of task i.
+[[nodiscard]] std::filesystem::path task_directory(const CampaignPlan& plan, std::size_t i);
+/// The tasks of the plan's shard (config.shard_index of shard_count), ascending.
+[[nodiscard]] std::vector<std::size_t> shard_tasks(const CampaignPlan& plan);
+/// The tasks of the shard whose metrics.json is not in `out_dir` yet, ascending.
+[[nodiscard]] std::vector<std::size_t> pending_tasks(const CampaignPlan& plan, const std::filesystem::path& out_dir);
+
+/// A finished run as summary.json sees it, read back from `metrics_file` (task i's
+/// metrics.json; a null metric -- JSON's spelling of a non-finite value -- reads as NaN).
+/// Throws std::runtime_error naming the file if it does not parse or belongs to another run.
+[[nodiscard]] RunRecord load_run_record(const CampaignPlan& plan, std::size_t i, const std::filesystem::path& metrics_file);
+
+/// summary.json and timing.json of a finished campaign in `out_dir`, built from its files:
+/// every run's metrics.json (in plan order) and the timing logs DIR/timing/*.jsonl (runs
+/// without a timing line -- a process killed between the two writes -- are left out of
+/// timing.json only). Writes both files (atomically; timing.json first, summary.json last);
+/// `wall_seconds`, `jobs` and `processes` describe the session, for timing.json.
+/// Throws std::runtime_error if a run is missing or unreadable.
+CampaignOutcome finalize_campaign(const CampaignPlan& plan, const std::filesystem::path& out_dir, double wall_seconds,
+                                  int jobs, int processes);
+
+/// The resolved configuration as DIR/campaign.json records it (schema
+/// thetad.campaign.config/2; "shard": "I/N" only for a sharded campaign).
+[[nodiscard]] nlohmann::json plan_to_json(const CampaignPlan& plan);
+
+/// The first key (dotted path, "designs.0.fingerprint") at which two campaign.json
+/// values differ, or "" if they are equal; top-level keys in `ignore` are skipped.
+[[nodiscard]] std::string first_difference(const nlohmann::json& a, const nlohmann::json& b,
+                                           const std::vector<std::string>& ignore = {});
+
+/// Re-plans a campaign from its campaign.json (`thetad merge`): the catalog and design files
+/// it names are loaded again, and the result must reproduce the file (else InputError naming
+/// `file` and the first key that differs, e.g. catalog_fingerprint).
+[[nodiscard]] CampaignPlan plan_from_campaign_json(const nlohmann::json& j, const std::filesystem::path& file);
 
 /// The directory of one run: runs/<scenario>/<pair key>/<run as 4 digits>.
 [[nodiscard]] std::filesystem::path run_directory(std::string_view scenario_id, std::string_view pair_key, int run);

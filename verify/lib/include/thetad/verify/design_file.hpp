@@ -50,11 +50,11 @@ struct DesignFile {
 /// "fnv1a64:%016x", FNV-1a 64 over `bytes` (DesignFile::fingerprint of a file's bytes).
 [[nodiscard]] std::string design_fingerprint(std::string_view bytes);
 
-/// The paper's design: <THETAD_DATA_DIR>/designs/rlv_ascent.toml (euler_difference, theta0 =
+/// The paper's design: <data_dir()>/designs/rlv_ascent.toml (euler_difference, theta0 =
 /// 85 deg; reproduces the printed T0).
 [[nodiscard]] std::filesystem::path paper_design_file();
 /// Default design file (what "" means for make_controller, RunOptions, the CLI and
-/// campaigns): <THETAD_DATA_DIR>/designs/rlv_ascent_error_rotation.toml. Measured (issue 11):
+/// campaigns): <data_dir()>/designs/rlv_ascent_error_rotation.toml. Measured (issue 11):
 /// with the paper's euler_difference formulation every controller diverges within ~1 s of
 /// the vertical launch (phi and psi are individually undefined at theta = 90 deg and the
 /// truth psi' = (..)/cos(theta) is unbounded, while the model's S is guarded); the
