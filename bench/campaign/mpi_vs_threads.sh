@@ -3,15 +3,17 @@
 # performance check; a documented measurement, not a test). Alternates the two REPS times
 # and prints, per variant, the median wall time and simulated seconds per wall second
 # (the sum of every run's simulated flight time in timing.json over the campaign's wall
-# time), plus the 1-minute load average before each run: a loaded machine inflates both.
+# time), the CPU time (user + sys of the whole command, mpirun included) and the 1-minute
+# load average before each run: a loaded machine inflates the wall figures, not the CPU ones.
 #
 #   bench/campaign/mpi_vs_threads.sh [THETAD] [REPS]
-# Environment: CAMPAIGN_ARGS (default: 4 scenarios x theta-D/LQR/PID x 8 runs = 96 runs),
+# Environment: CAMPAIGN_ARGS (default: all 46 scenarios x theta-D/LQR/PID x 8 runs = 1104 runs,
+#              ~25 CPU-s; SDRE left out so that the dispatch, not one long run, is measured),
 #              MPIRUN_ARGS (default: shared memory, no binding, root allowed).
 set -euo pipefail
 THETAD=${1:-build/h/verify/cli/thetad}
 REPS=${2:-3}
-CAMPAIGN_ARGS=${CAMPAIGN_ARGS:-"--scenarios S01,S05,S08,S24 --controllers thetad,lqr,pid --runs 8 --history-runs 0 --no-report --quiet"}
+CAMPAIGN_ARGS=${CAMPAIGN_ARGS:-"--scenarios all --controllers thetad,lqr,pid --runs 8 --history-runs 0 --no-report --quiet"}
 MPIRUN_ARGS=${MPIRUN_ARGS:-"--oversubscribe --bind-to none --mca btl self,vader"}
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 TMP=$(mktemp -d)
@@ -25,7 +27,7 @@ run() {
   local load t0 t1
   load=$(cut -d' ' -f1 /proc/loadavg)
   t0=$(date +%s.%N)
-  "$@" --out "$TMP/$name" >/dev/null
+  /usr/bin/time -f "%U %S" -o "$TMP/$name.cpu" "$@" --out "$TMP/$name" >/dev/null
   t1=$(date +%s.%N)
   python3 - "$TMP/$name" "$t0" "$t1" "$load" <<'PY'
 import json, sys
@@ -33,7 +35,8 @@ d, t0, t1, load = sys.argv[1], float(sys.argv[2]), float(sys.argv[3]), sys.argv[
 t = json.load(open(d + "/timing.json"))
 sim = sum(c["simulated_seconds"] for c in t["controllers"].values())
 wall = t1 - t0
-print(f"{wall:.2f} {sim / wall:.1f} {load}")
+cpu = sum(float(x) for x in open(d + ".cpu").read().split()[-2:])
+print(f"{wall:.2f} {sim / wall:.1f} {load} {cpu:.2f}")
 PY
 }
 
@@ -52,8 +55,9 @@ report() {
 import sys
 rows = [l.split() for l in sys.stdin if l.strip()]
 m = rows[len(rows) // 2]
-print(f'$label: median wall {m[0]} s, {m[1]} simulated s per wall s (runs: ' +
-      ', '.join(f'{r[0]} s @ load {r[2]}' for r in rows) + ')')"
+cpu = sorted(float(r[3]) for r in rows)[len(rows) // 2]
+print(f'$label: median wall {m[0]} s, {m[1]} simulated s per wall s, median CPU {cpu:.2f} s (runs: ' +
+      ', '.join(f'{r[0]} s wall / {r[3]} s CPU @ load {r[2]}' for r in rows) + ')')"
 }
 report "1 process, --jobs 2     " "${A[@]}"
 report "mpirun -n 2, --jobs 1   " "${B[@]}"

@@ -1,6 +1,7 @@
 #include "mpi_coordinator.hpp"
 
 #include <chrono>
+#include <algorithm>
 #include <cstdlib>
 #include <mutex>
 #include <stdexcept>
@@ -66,8 +67,29 @@ struct TaskDispatcher::Impl {
   const std::atomic<bool>* stop = nullptr;
   std::atomic<std::size_t> cursor{0};
   std::thread server;
-  std::mutex mu;  // remote ranks: one request in flight per rank
+  std::mutex mu;  // remote ranks: one request in flight per rank, guarded by mu
   bool exhausted = false;
+  bool in_flight = false;
+  long long reply = -1;
+  MPI_Request rq = MPI_REQUEST_NULL;
+
+  // Remote ranks (mu held): ask rank 0 for a task; the reply lands in `reply`.
+  void post() {
+    const char req = 0;
+    MPI_Send(&req, 1, MPI_CHAR, 0, kTagRequest, MPI_COMM_WORLD);
+    MPI_Irecv(&reply, 1, MPI_LONG_LONG, 0, kTagReply, MPI_COMM_WORLD, &rq);
+    in_flight = true;
+  }
+  // Not a blocking MPI_Wait: Open MPI busy-waits in it, taking a core from the workers.
+  long long await() {
+    for (int flag = 0;;) {
+      MPI_Test(&rq, &flag, MPI_STATUS_IGNORE);
+      if (flag != 0) break;
+      std::this_thread::sleep_for(std::chrono::microseconds(20));
+    }
+    in_flight = false;
+    return reply;
+  }
   bool finished = false;
   std::size_t messages = 0;
 
@@ -82,14 +104,19 @@ struct TaskDispatcher::Impl {
 
   void serve() {
     int done = 0;
+    // Idle polls back off from 50 us to 1 ms; the other ranks prefetch their next task, so
+    // a reply that waits for the next poll normally arrives while their current run flies.
+    auto nap = std::chrono::microseconds(50);
     while (done < size - 1) {
       int flag = 0;
       MPI_Status st;
       MPI_Iprobe(MPI_ANY_SOURCE, MPI_ANY_TAG, MPI_COMM_WORLD, &flag, &st);
       if (flag == 0) {
-        std::this_thread::sleep_for(std::chrono::microseconds(100));
+        std::this_thread::sleep_for(nap);
+        nap = std::min(nap * 2, std::chrono::microseconds(1000));
         continue;
       }
+      nap = std::chrono::microseconds(50);
       char dummy = 0;
       MPI_Recv(&dummy, 1, MPI_CHAR, st.MPI_SOURCE, st.MPI_TAG, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
       ++messages;
@@ -121,24 +148,18 @@ std::optional<std::size_t> TaskDispatcher::next() {
     const long long t = d.take();
     return t < 0 ? std::nullopt : std::optional<std::size_t>(static_cast<std::size_t>(t));
   }
+  // One request is kept in flight (prefetch): the task for this rank's next free worker is
+  // asked for as soon as the current one is handed out. A prefetched task left unflown by a
+  // stop is simply not finished (--resume flies it).
   const std::lock_guard<std::mutex> lock(d.mu);
   if (d.exhausted || d.stopping()) return std::nullopt;
-  const char req = 0;
-  long long t = -1;
-  MPI_Send(&req, 1, MPI_CHAR, 0, kTagRequest, MPI_COMM_WORLD);
-  // Not a blocking MPI_Recv: Open MPI busy-waits in it, taking a core from the workers while
-  // rank 0's server sleeps between polls.
-  MPI_Request rq;
-  MPI_Irecv(&t, 1, MPI_LONG_LONG, 0, kTagReply, MPI_COMM_WORLD, &rq);
-  for (int flag = 0;;) {
-    MPI_Test(&rq, &flag, MPI_STATUS_IGNORE);
-    if (flag != 0) break;
-    std::this_thread::sleep_for(std::chrono::microseconds(20));
-  }
+  if (!d.in_flight) d.post();
+  const long long t = d.await();
   if (t < 0) {
     d.exhausted = true;
     return std::nullopt;
   }
+  d.post();
   return static_cast<std::size_t>(t);
 }
 
@@ -149,6 +170,7 @@ void TaskDispatcher::finish() {
   if (d.rank == 0) {
     if (d.server.joinable()) d.server.join();
   } else {
+    if (d.in_flight) (void)d.await();  // the server answers every request before it stops
     const char done = 0;
     MPI_Send(&done, 1, MPI_CHAR, 0, kTagDone, MPI_COMM_WORLD);
   }

@@ -9,10 +9,12 @@
 // one-sided fetch-and-add: Open MPI 4.1 (Debian 12) has no asynchronous progress
 // ("OMPI progress: no" in ompi_info), so without RDMA atomics (osc pt2pt/rdma over TCP)
 // a passive-target counter on rank 0 advances only when rank 0 enters MPI -- i.e. between
-// its own runs (up to ~1 s for SDRE). The server thread polls (MPI_Iprobe, then a 100 us
-// sleep when idle) instead of blocking in MPI_Recv, which busy-waits and would take a core
-// from rank 0's workers; for the same reason the other ranks wait for a reply with
-// MPI_Test + 20 us sleeps. Measured cost: verify/README.md "Beyond one machine".
+// its own runs (up to ~1 s for SDRE). The server thread polls (MPI_Iprobe, then sleeps
+// backing off from 50 us to 1 ms while idle) instead of blocking in MPI_Recv, which
+// busy-waits and would take a core from rank 0's workers; for the same reason the other
+// ranks wait for a reply with MPI_Test + 20 us sleeps, and each keeps one request in flight
+// (the next task is asked for when the current one is handed out), which hides the poll
+// latency behind the run in progress. Measured cost: verify/README.md "Beyond one machine".
 #pragma once
 
 #include <atomic>

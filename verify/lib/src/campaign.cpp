@@ -832,13 +832,14 @@ CampaignOutcome run_campaign(const CampaignPlan& plan, const fs::path& out_dir, 
 
   CampaignOutcome out;
   out.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  const std::vector<std::size_t> mine = shard_tasks(plan);
-  out.total = mine.size();
-  out.finished = out.total - pending_tasks(plan, out_dir).size();
   out.ran = ran;
   out.passed = passed;
+  out.total = shard_tasks(plan).size();
+  // Under a coordinator the one that finalizes counts (every other process would stat every run).
+  if (!hooks.finalize) return out;
+  out.finished = out.total - pending_tasks(plan, out_dir).size();
   out.complete = out.finished == out.total;
-  if (!out.complete || !hooks.finalize || plan.config.shard_count > 1) return out;
+  if (!out.complete || plan.config.shard_count > 1) return out;
 
   CampaignOutcome fin = finalize_campaign(plan, out_dir, out.wall_seconds, jobs, 1);
   fin.ran = ran;

@@ -157,7 +157,8 @@ struct CampaignHooks {
   bool write_config = true;
   /// When every task of the shard has its metrics.json: write summary.json and timing.json
   /// (finalize_campaign; unsharded plans only). Off on the ranks of an MPI campaign, whose
-  /// rank 0 finalizes once all ranks are done.
+  /// rank 0 finalizes once all ranks are done; then `complete` and `finished` are left
+  /// false / 0 (not counting spares every rank a stat of every run).
   bool finalize = true;
   int rank = 0;  ///< names this process's timing log (DIR/timing/<rank>-...)
 };
