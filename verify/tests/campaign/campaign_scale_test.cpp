@@ -36,10 +36,11 @@ namespace {
 std::string smoke_config() { return (fs::path(THETAD_SOURCE_DIR) / "data/campaigns/smoke.toml").string(); }
 
 // The campaign every test flies (plus its own --jobs / --out / --shard / --resume):
-// 2 scenarios (nominal; power-pack-out at 105 s) x 3 controllers x `runs`.
+// 2 scenarios (nominal; power-pack-out at 105 s) x 3 controllers x `runs`, no history.csv
+// (and so no SDRE shadow run, ~1 CPU-s each).
 std::vector<std::string> campaign_args(int runs, const std::string& seed = "7") {
   return {"campaign", "--config", smoke_config(), "--scenarios", "S01,S05", "--controllers", "thetad,lqr,pid",
-          "--runs", std::to_string(runs), "--seed", seed, "--history-runs", "1", "--no-report", "--quiet"};
+          "--runs", std::to_string(runs), "--seed", seed, "--history-runs", "0", "--no-report", "--quiet"};
 }
 std::vector<std::string> plus(std::vector<std::string> v, const std::vector<std::string>& more) {
   v.insert(v.end(), more.begin(), more.end());
@@ -146,7 +147,7 @@ TEST(CampaignMpi, SummaryIsByteIdenticalForTwoAndThreeRanksWithOneOrTwoJobsEach)
 TEST(CampaignMpi, SigintToMpirunKeepsFinishedRunsNoSummaryAndResumeOnThreeRanksMatches) {
   THETAD_REQUIRE_MPI_BUILD();
   const fs::path d = scratch("mpi_int");
-  const int runs = 4;  // 24 runs: ~2 s on two ranks, long enough to interrupt mid-way
+  const int runs = 8;  // 48 runs of ~25 ms CPU each: long enough to interrupt mid-way
   const std::string ref = reference_summary(d, runs);
   const fs::path out = d / "out";
   CliProcess p(plus(mpirun(2), plus(campaign_args(runs), {"--jobs", "1", "--out", out.string()})), d / "log_int",
@@ -161,7 +162,7 @@ TEST(CampaignMpi, SigintToMpirunKeepsFinishedRunsNoSummaryAndResumeOnThreeRanksM
   EXPECT_FALSE(fs::exists(out / "summary.json"));
   const std::size_t kept = metrics_files(out).size();
   EXPECT_GE(kept, 2u);
-  EXPECT_LT(kept, 24u) << "the campaign was not interrupted mid-way";
+  EXPECT_LT(kept, 48u) << "the campaign was not interrupted mid-way";
   // Resumed on a different number of ranks.
   const auto r2 = run_raw(plus(mpirun(3), plus(campaign_args(runs), {"--jobs", "1", "--resume", "--out", out.string()})),
                           d / "log_resume");
@@ -260,7 +261,7 @@ TEST(CampaignShards, MergeOfMissingDuplicatedForeignOrUnfinishedShardExitsTwoNam
 
 TEST(CampaignResume, AfterSigkillAndAfterSigintTheResumedSummaryIsByteIdentical) {
   const fs::path d = scratch("resume");
-  const int runs = 4;  // 24 runs, ~2-4 s on two threads
+  const int runs = 8;  // 48 runs of ~25 ms CPU each
   const std::string ref = reference_summary(d, runs);
   for (const int sig : {SIGKILL, SIGINT}) {
     const fs::path out = d / fmt::format("out{}", sig);
@@ -274,7 +275,7 @@ TEST(CampaignResume, AfterSigkillAndAfterSigintTheResumedSummaryIsByteIdentical)
     }
     ASSERT_FALSE(fs::exists(out / "summary.json"));
     const std::size_t kept = metrics_files(out).size();
-    ASSERT_LT(kept, 24u) << "the campaign was not interrupted mid-way";
+    ASSERT_LT(kept, 48u) << "the campaign was not interrupted mid-way";
     // A run that a killed process left with only temporaries: planted in the first
     // unfinished run's directory (a half-written metrics.json and a trace.csv).
     const auto plan = tv::plan_campaign([&] {
@@ -303,7 +304,7 @@ TEST(CampaignResume, AfterSigkillAndAfterSigintTheResumedSummaryIsByteIdentical)
       const std::string text = slurp(e.path());
       flown += static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
     }
-    EXPECT_EQ(flown, 24 - kept) << "signal " << sig;
+    EXPECT_EQ(flown, 48 - kept) << "signal " << sig;
     EXPECT_EQ(slurp(out / "summary.json"), ref) << "signal " << sig;
     expect_same_runs(d / "plain", out);
     EXPECT_TRUE(fs::exists(victim / "metrics.json"));
