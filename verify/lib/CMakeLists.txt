@@ -11,6 +11,9 @@ target_include_directories(thetad_verify PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/incl
 target_link_libraries(thetad_verify
   PUBLIC thetad::core thetad::reference tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt
   PRIVATE OpenMP::OpenMP_CXX)
+# Ceres Solver for `thetad tune` (the Appendix fit); only src/tune_ceres.cpp includes it.
+find_package(Ceres REQUIRED)
+target_link_libraries(thetad_verify PRIVATE Ceres::ceres)
 target_compile_definitions(thetad_verify PUBLIC THETAD_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
                                                  THETAD_VERSION="${PROJECT_VERSION}")
 thetad_configure_target(thetad_verify)

@@ -18,6 +18,7 @@
 
 #include "thetad/verify/atomic_file.hpp"
 #include "thetad/verify/campaign.hpp"
+#include "thetad/verify/design_file.hpp"
 #include "thetad/verify/simulation.hpp"
 #include "thetad/verify/summary.hpp"
 
@@ -925,6 +926,74 @@ std::string designs_md(const Campaign& c) {
   return s + "\n";
 }
 
+// "Tuned vs paper parameters": with several designs, the theta-D column of each side by side --
+// its series (k_i, a_i of Eq. 20, read from the design file; "tuned" if `thetad tune` wrote it),
+// pass rate, worst Euler errors and theta-D-vs-SDRE control agreement (docs/design.md §12).
+std::string series_comparison_md(const Campaign& c) {
+  if (!c.several_designs) return {};
+  const json& cfg = c.summary["config"];
+  std::vector<std::string> cols;  // theta-D pair keys, in column order
+  for (const auto& key : c.controllers)
+    if (c.pair(key).controller == "thetad" && !c.pair(key).design.empty()) cols.push_back(key);
+  if (cols.size() < 2) return {};
+  auto design_record = [&](const std::string& label) -> json {
+    for (const auto& d : cfg["designs"])
+      if (d.value("label", std::string()) == label) return d;
+    return json::object();
+  };
+  auto series_of = [&](const std::string& key) -> std::pair<std::string, std::string> {
+    const std::string path = design_record(c.pair(key).design).value("path", std::string());
+    try {
+      const DesignFile df = load_design_file(path);
+      std::ifstream in(path);
+      std::string first;
+      std::getline(in, first);
+      const std::string origin = has(first, "Tuned by `thetad tune`") ? "tuned (`thetad tune`)" : "as given";
+      return {fmt::format("k = [{:.4g}], a = [{:.4g}] 1/s", fmt::join(df.parameters.k, ", "),
+                          fmt::join(df.parameters.a, ", ")),
+              origin};
+    } catch (const std::exception&) {
+      return {"n/a (design file not readable)", "n/a"};
+    }
+  };
+  std::string s = "## θ-D side by side per design (tuned vs paper parameters)\n\n| | ";
+  for (const auto& key : cols) s += c.md_label(key) + " | ";
+  s += "\n|---|";
+  for (std::size_t i = 0; i < cols.size(); ++i) s += "---|";
+  s += "\n";
+  auto row = [&](const std::string& name, const std::function<std::string(const std::string&)>& cell) {
+    s += "| " + name + " |";
+    for (const auto& key : cols) s += " " + cell(key) + " |";
+    s += "\n";
+  };
+  row("series (Eq. 20)", [&](const std::string& k) { return series_of(k).first; });
+  row("origin", [&](const std::string& k) { return series_of(k).second; });
+  auto tot = [&](const std::string& k) -> const json& { return c.summary["controllers"][k]; };
+  row("runs passed", [&](const std::string& k) {
+    return fmt::format("{}/{} ({:.1f}%)", tot(k)["passed"].get<long>(), tot(k)["runs"].get<long>(),
+                       100.0 * tot(k)["pass_rate"].get<double>());
+  });
+  row("scenarios with every run passing", [&](const std::string& k) {
+    return fmt::format("{}/{}", tot(k)["scenarios_all_passed"].get<long>(), c.scenarios.size());
+  });
+  for (const auto& [m, label] : std::vector<std::pair<std::string, std::string>>{
+           {"max_euler_error_deg", "worst max Euler error [deg]"},
+           {"max_euler_error_window_deg", "worst max Euler error in thrust-reduction window [deg]"},
+           {"max_body_rate_deg_s", "worst max body rate [deg/s]"},
+           {"control_rel_diff_max", "θ-D vs SDRE: worst max relative control difference"},
+           {"control_rel_diff_rms", "θ-D vs SDRE: worst RMS relative control difference"}}) {
+    row(label, [&, m = m](const std::string& k) {
+      const json& w = tot(k)["worst"];
+      return w.contains(m) ? fmt::format("{} ({})", fmt_num(w[m]["value"]), w[m]["scenario"].get<std::string>())
+                           : std::string("n/a");
+    });
+  }
+  s += "\nThe same scenarios, runs and dispersion draws for every column; the control difference is "
+       "||u_θD − u_SDRE|| / max(||u_SDRE||, 1 kN m) against an SDRE shadow fed the same inputs (columns present "
+       "with `compare_with_sdre`). Per-scenario pass counts: the pass-rate table at the end.\n\n";
+  return s;
+}
+
 void run_gnuplot(const fs::path& plots, const std::string& script) {
   write_file_atomic(plots / "report.gp", script);
   const std::string cmd = fmt::format("cd {} && gnuplot report.gp > gnuplot.log 2>&1", quote(plots));
@@ -1025,6 +1094,7 @@ ReportResult write_report(const fs::path& dir) {
       fmt::join(c.controllers, ", "), c.scenarios.size(), cfg["catalog"].value("dir", std::string()),
       cfg["catalog"].value("fingerprint", std::string()), cfg.value("seed_derivation", std::string()));
   md += designs_md(c);
+  md += series_comparison_md(c);
   md += "## Scorecard\n\n" + score_table_md(c) + "\n" + worst_table_md(c) + "\n";
   md += "## The paper's three cases\n\nRun 0 of each controller (the same dispersion draw for all), "
         "overlaid as in the paper's Figs. 2-20. Per design (formulation), the Euler-angle tracking (sensed 3-2-1 "

@@ -22,6 +22,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <limits>
 #include <optional>
 #include <stdexcept>
@@ -170,6 +171,7 @@ struct Scenario {
 // ---------------------------------------------------------------------------
 
 enum class ControllerKind { ThetaD, Sdre, Lqr, Pid };
+struct ControllerInput;  // controllers.hpp
 /// "thetad" | "sdre" | "lqr" | "pid" (case-insensitive). Throws InputError otherwise.
 [[nodiscard]] ControllerKind parse_controller(std::string_view name);
 [[nodiscard]] std::string_view to_string(ControllerKind kind) noexcept;
@@ -185,6 +187,10 @@ struct RunOptions {
   double sim_rate_hz = 200.0;      ///< RK4 rate, >= 200, an integer multiple of 50
   std::filesystem::path design_file{};  ///< "" = default_design_file() (design_file.hpp)
   std::filesystem::path vehicle_dir{};  ///< "" = data/vehicle
+  /// Optional observer of each 50 Hz control cycle, called with the inputs the controller is
+  /// about to receive (thetad tune records the SDRE trajectory from them, tune.hpp). Empty =
+  /// not called. Must not throw. Not part of a run's identity (campaigns leave it empty).
+  std::function<void(const ControllerInput&)> control_observer{};
   void validate() const;           ///< throws InputError
 };
 

@@ -1,0 +1,279 @@
+// `thetad tune` -- the paper's Appendix fit (thetad/verify/tune.hpp, docs/design.md §12).
+//  * the criterion's residuals against hand-computed values (pointwise, relative, moving average);
+//  * recovery of known (k*, a*) on a small SDC model whose target sigma_max history is produced
+//    by theta-D itself at (k*, a*), from several starts and with each criterion;
+//  * the RLV on S01: the fitted cost is <= the cost at the paper's parameters, the rebuilt
+//    trajectory reproduces the flight's SDRE torques, the tuned design loads and flies S01;
+//  * the CLI's bad input: K = 0, a scenario whose SDRE flight diverges, non-finite bounds, an
+//    existing --out -- exit 2, a message naming the problem, nothing written.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wrestrict"  // GCC 12 false positive on "literal" + std::string at -O3
+#endif
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "../theta_d/theta_d_instances.hpp"
+#include "thetad/verify/design_file.hpp"
+#include "thetad/verify/simulation.hpp"
+#include "thetad/verify/tune.hpp"
+#include "thetad/verify/tune_rlv.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+namespace tv = thetad::verify;
+using Model = thetad::test::AffineSdcModel<6, 2>;
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("thetad_tune_test_" + std::to_string(::getpid())) / name;
+  fs::create_directories(d.parent_path());
+  return d;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p);
+  std::stringstream s;
+  s << f.rdbuf();
+  return s.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+// The criterion.
+
+TEST(Tune, ResidualsFollowTheCriterionDefinitions) {
+  const std::vector<double> t{0.0, 0.02, 0.04, 0.06, 0.08};
+  const std::vector<double> s{2.0, 4.0, 6.0, 8.0, 10.0};
+  const std::vector<double> g{1.0, 1.0, 1.0, 1.0, 1.0};
+  tv::TuneSettings st;
+  auto r = tv::fit_residuals(t, s, g, st);
+  for (std::size_t j = 0; j < s.size(); ++j) EXPECT_DOUBLE_EQ(r[j], s[j] - g[j]);  // pointwise: s_j - sigma_j
+  st.relative = true;
+  r = tv::fit_residuals(t, s, g, st);
+  for (std::size_t j = 0; j < s.size(); ++j) EXPECT_DOUBLE_EQ(r[j], (s[j] - g[j]) / s[j]);
+  // Smoothed, window W = 0.06 s, dt = 0.02 s: h = floor(W / 2 dt) = 1, 3 samples. The centred average of the ramp s is s in
+  // the interior (linear data), and the truncated two-sample average at the ends, (2+4)/2 = 3 and
+  // (8+10)/2 = 9; the constant g stays 1. Exact in binary (small integers / 2, 3).
+  st.relative = false;
+  st.criterion = tv::FitCriterion::Smoothed;
+  st.smoothing_window_s = 0.06;
+  r = tv::fit_residuals(t, s, g, st);
+  const std::vector<double> expect{3.0 - 1.0, 4.0 - 1.0, 6.0 - 1.0, 8.0 - 1.0, 9.0 - 1.0};
+  for (std::size_t j = 0; j < s.size(); ++j) EXPECT_DOUBLE_EQ(r[j], expect[j]) << j;
+  st.relative = true;  // divided by the smoothed target
+  r = tv::fit_residuals(t, s, g, st);
+  EXPECT_DOUBLE_EQ(r[0], 2.0 / 3.0);
+  EXPECT_DOUBLE_EQ(r[4], 8.0 / 9.0);
+}
+
+TEST(Tune, SettingsRejectNothingToTuneAndNonFiniteBounds) {
+  tv::TuneSettings st;
+  EXPECT_THROW(st.validate(0), tv::InputError);
+  st.bounds.k_max = std::numeric_limits<double>::infinity();
+  EXPECT_THROW(st.validate(2), tv::InputError);
+  st.bounds.k_max = 1.0;
+  st.bounds.a_max = std::nan("");
+  EXPECT_THROW(st.validate(2), tv::InputError);
+  st.bounds.a_max = 10.0;
+  st.starts = {{"outside", {1.5, 1.0}, {0.01, 0.01}}};  // k above k_max = 1
+  EXPECT_THROW(st.validate(2), tv::InputError);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Recovery on a small SDC model (the theta-D tests' random affine model, g~ != 0, K = 2).
+
+std::vector<tv::SdcSample<Model>> small_trajectory(const Model& m) {
+  // 10 s at 50 Hz along a smooth decaying path; |x_k| <= 0.1, the range in which the theta-D
+  // tests check this model's series.
+  std::vector<tv::SdcSample<Model>> out;
+  for (int j = 0; j <= 500; ++j) {
+    const double t = 0.02 * j;
+    Model::StateVector x;
+    for (int k = 0; k < 6; ++k) x(k) = 0.1 * std::exp(-0.1 * t) * std::sin(0.5 * (k + 1) * t + k);
+    out.push_back({x, t, m});
+  }
+  return out;
+}
+
+struct SmallProblem {
+  Model model{6, 2, 5};
+  thetad::ThetaDDesign<6, 2> design = model.design(2, 6);
+  std::vector<double> k_true{0.7, 0.4}, a_true{0.5, 0.2};
+  tv::ThetaDSigma<Model> sigma{small_trajectory(model), design};
+  std::vector<double> times, target;
+  SmallProblem() {
+    for (const auto& s : sigma.trajectory()) times.push_back(s.t);
+    target.assign(times.size(), 0.0);
+    EXPECT_TRUE(sigma.sigma(k_true, a_true, target));
+  }
+};
+
+// The target is theta-D's own history at (k*, a*), so the residual vanishes there (a zero-
+// residual problem): a Gauss-Newton/LM fixed point with a full-rank Jacobian is exactly r = 0,
+// whatever the finite-difference error of J, and the solver stops when a step is below
+// parameter_tolerance (1e-8) x ||p||. Rounding in sigma (~1e-14 relative) moves the root by
+// ~1e-14 / (relative sensitivity of sigma to p, >= 1e-4 on this path). Tolerance 1e-6: 1e2 above
+// the stopping test (parameter_tolerance 1e-8, tune_ceres.cpp, times ||p|| ~ 1), far above rounding.
+constexpr double kRecoveryTol = 1e-6;
+
+void expect_recovered(const tv::TuneStartResult& r, const SmallProblem& p) {
+  for (std::size_t i = 0; i < 2; ++i) {
+    EXPECT_NEAR(r.k[i], p.k_true[i], kRecoveryTol) << "start " << r.label << " k[" << i << "]";
+    EXPECT_NEAR(r.a[i], p.a_true[i], kRecoveryTol) << "start " << r.label << " a[" << i << "]";
+  }
+  EXPECT_LE(r.cost, r.cost0) << r.label;
+  EXPECT_EQ(r.termination, "CONVERGENCE") << r.label << ": " << r.message;
+}
+
+TEST(Tune, RecoversKnownDampingOnASmallSdcModelFromSeveralStarts) {
+  SmallProblem p;
+  tv::TuneSettings st;  // pointwise, absolute, default starts: paper, zero, mid
+  const tv::TuneFit fit = tv::fit_damping(p.sigma, p.times, p.target, st);
+  ASSERT_EQ(fit.starts.size(), 3U);
+  for (const auto& r : fit.starts) {
+    SCOPED_TRACE(r.label);
+    expect_recovered(r, p);
+  }
+}
+
+TEST(Tune, SmoothedRelativeCriterionAndForwardDifferencesRecoverTheSameParameters) {
+  // A moving average is linear, so the exact target is also the smoothed criterion's zero; the
+  // relative weights do not move a zero either.
+  SmallProblem p;
+  tv::TuneSettings st;
+  st.criterion = tv::FitCriterion::Smoothed;
+  st.smoothing_window_s = 0.5;
+  st.relative = true;
+  st.derivatives = tv::FitDerivatives::Forward;
+  st.starts = {{"paper", {1.0, 1.0}, {0.01, 0.01}}};
+  const tv::TuneFit fit = tv::fit_damping(p.sigma, p.times, p.target, st);
+  ASSERT_EQ(fit.starts.size(), 1U);
+  expect_recovered(fit.starts[0], p);
+}
+
+// ---------------------------------------------------------------------------------------------
+// The RLV: S01 with the default (error-rotation) design.
+
+TEST(TuneRlv, FitOnS01IsNotWorseThanThePaperParametersAndTheTunedDesignFlies) {
+  const tv::DesignFile df = tv::load_design_file(tv::default_design_file());
+  const tv::Scenario sc = tv::resolve_scenario("S01");
+  tv::TuneSettings st;
+  st.starts = {{"paper", {1.0, 1.0}, {0.01, 0.01}}};  // the paper's k_i = 1, a_i = 0.01 (Sec. IV)
+  st.max_iterations = 5;  // the claim holds after any number of iterations (test time)
+  const tv::TuneRun run = tv::run_tune(df, sc, 1, st);
+  // The rebuilt x_j are those the flight's SDRE saw: the same law on the same inputs gives the
+  // same torque (no rounding difference expected: identical operations).
+  EXPECT_EQ(run.trajectory.torque_mismatch, 0.0);
+  ASSERT_FALSE(run.fit.starts.empty());
+  const auto& best = run.fit.starts[run.fit.best];
+  // The paper's parameters are the start and the trust-region method accepts only steps that
+  // lower the cost: the fitted cost cannot be above it. cost0 is Ceres' own evaluation at the
+  // start, cost_paper ours (same function, same arithmetic).
+  EXPECT_EQ(best.cost0, run.cost_paper);
+  EXPECT_LE(best.cost, run.cost_paper);
+
+  const fs::path out = scratch("rlv_s01");
+  tv::write_tune_outputs(run, out);
+  for (const char* f : {"tuned_design.toml", "tune.json", "sigma.csv", "sigma_max_P.png"})
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  const tv::DesignFile tuned = tv::load_design_file(out / "tuned_design.toml");
+  EXPECT_EQ(tuned.parameters.k, best.k);
+  EXPECT_EQ(tuned.parameters.a, best.a);
+  EXPECT_EQ(tuned.parameters.attitude_error, df.parameters.attitude_error);
+  EXPECT_EQ(tuned.parameters.q_diag, df.parameters.q_diag);
+  const auto j = nlohmann::json::parse(slurp(out / "tune.json"));
+  EXPECT_EQ(j["schema"], "thetad.tune/1");
+  EXPECT_EQ(j["starts"].size(), 1U);
+  EXPECT_DOUBLE_EQ(j["cost_after"].get<double>(), best.cost);
+
+  tv::RunOptions opt;
+  opt.controller = tv::ControllerKind::ThetaD;
+  opt.design_file = out / "tuned_design.toml";
+  opt.record_history = false;
+  const tv::RunResult r = tv::run_scenario(sc, opt);
+  EXPECT_FALSE(r.metrics.diverged);
+  EXPECT_TRUE(r.passed) << "max Euler error " << r.metrics.max_euler_error_deg << " deg";
+  fs::remove_all(out);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Bad input through the CLI: exit 2, a message naming the problem, nothing written.
+
+struct CliRun {
+  int code = -1;
+  std::string out, err;
+};
+
+CliRun thetad(const std::string& args) {
+  const fs::path d = scratch("cli");
+  fs::create_directories(d);
+  const std::string cmd =
+      std::string(THETAD_BIN) + " " + args + " > " + (d / "out").string() + " 2> " + (d / "err").string();
+  const int st = std::system(cmd.c_str());
+  CliRun r;
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  r.out = slurp(d / "out");
+  r.err = slurp(d / "err");
+  return r;
+}
+
+const std::string kDefaultDesign = std::string(THETAD_SOURCE_DIR) + "/data/designs/rlv_ascent_error_rotation.toml";
+
+TEST(TuneCli, DesignWithoutCorrectionTermsExits2AndWritesNothing) {
+  std::string text = slurp(kDefaultDesign);
+  const auto pos = text.find("terms = 2\nk = [1.0, 1.0]\na = [0.01, 0.01]");
+  ASSERT_NE(pos, std::string::npos);
+  text.replace(pos, std::string("terms = 2\nk = [1.0, 1.0]\na = [0.01, 0.01]").size(), "terms = 0\nk = []\na = []");
+  const fs::path design = scratch("k0.toml");
+  std::ofstream(design) << text;
+  const fs::path out = scratch("k0_out");
+  const CliRun r = thetad("tune --design " + design.string() + " --scenario S01 --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("K = 0"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(TuneCli, ScenarioWhoseSdreFlightDivergesExits2AndWritesNothing) {
+  // The paper's euler_difference design diverges within ~1 s of the vertical launch with every
+  // controller (design_file.hpp, default_design_file): no SDRE trajectory to fit on.
+  const fs::path out = scratch("diverged_out");
+  const CliRun r = thetad("tune --design " + std::string(THETAD_SOURCE_DIR) +
+                          "/data/designs/rlv_ascent.toml --scenario S01 --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("SDRE flight of scenario S01"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("diverged"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out));
+}
+
+TEST(TuneCli, NonFiniteBoundsExit2AndWriteNothing) {
+  const fs::path out = scratch("bounds_out");
+  for (const std::string opt : {"--k-max inf", "--a-max nan", "--k-min -inf"}) {
+    const CliRun r = thetad("tune --design " + kDefaultDesign + " --scenario S01 " + opt + " --out " + out.string());
+    EXPECT_EQ(r.code, 2) << opt << ": " << r.err;
+    EXPECT_NE(r.err.find(opt.substr(0, opt.find(' '))), std::string::npos) << opt << ": " << r.err;
+    EXPECT_FALSE(fs::exists(out)) << opt;
+  }
+}
+
+TEST(TuneCli, ExistingOutExits2AndLeavesItUntouched) {
+  const fs::path out = scratch("existing_out");
+  fs::create_directories(out);
+  std::ofstream(out / "keep.txt") << "mine";
+  const CliRun r = thetad("tune --design " + kDefaultDesign + " --scenario S01 --out " + out.string());
+  EXPECT_EQ(r.code, 2) << r.err;
+  EXPECT_NE(r.err.find("already exists"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(out / "keep.txt"), "mine");
+  EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator{}), 1);
+}
+
+}  // namespace
