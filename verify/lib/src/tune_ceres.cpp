@@ -22,6 +22,9 @@
 #include <cmath>
 #include <limits>
 #include <memory>
+#ifndef THETAD_TUNE_LS
+#define THETAD_TUNE_LS 0
+#endif
 
 namespace thetad::verify {
 
@@ -139,6 +142,9 @@ TuneFit fit_damping(SigmaModel& model, std::span<const double> times, std::span<
     opt.gradient_tolerance = 1e-10;
     opt.parameter_tolerance = 1e-8;
     opt.num_threads = 1;
+    // No projected line search after a bounded step: it evaluates the gradient (a full
+    // finite-difference Jacobian, 2K or 4K sigma histories) at each trial point.
+    opt.max_num_line_search_step_size_iterations = THETAD_TUNE_LS;
     opt.logging_type = ceres::SILENT;
     opt.minimizer_progress_to_stdout = false;
     ceres::Solver::Summary sum;

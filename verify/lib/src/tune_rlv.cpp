@@ -133,7 +133,11 @@ std::string tuned_design_text(const std::string& design_text, const std::string&
                               const std::vector<double>& a, const std::vector<std::string>& comment) {
   auto array = [](const std::vector<double>& v) {
     std::string s = "[";
-    for (std::size_t i = 0; i < v.size(); ++i) s += fmt::format("{}{:.17g}", i ? ", " : "", v[i]);
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      std::string x = fmt::format("{:.17g}", v[i]);  // round-trips exactly
+      if (x.find_first_of(".eni") == std::string::npos) x += ".0";  // a TOML float, not an integer
+      s += (i ? ", " : "") + x;
+    }
     return s + "]";
   };
   std::istringstream in(design_text);
@@ -274,8 +278,10 @@ void write_tune_outputs(const TuneRun& run, const fs::path& out) {
   gp += fmt::format("set multiplot layout 2,1 title \"{{/Symbol s}}_{{max}}(P) along the SDRE trajectory of {} (seed {}), "
                     "design {} -- paper Appendix, {} fit\"\n",
                     run.scenario, run.seed, gp_plain(fs::path(run.design_file).filename().string()), to_string(st.criterion));
+  // the same plot width in both panels (the keys differ in length)
+  gp += "set lmargin at screen 0.08\nset rmargin at screen 0.66\n";
   gp += "set title \"{/Symbol s}_{max}(P)\"\nset ylabel \"{/Symbol s}_{max}(P)\"\nunset xlabel\n";
-  gp += "plot 'sigma.csv' using (column(\"time_s\")):(column(\"sigma_max_P_sdre\")) with lines lw 1.5 lc rgb '#D55E00' dt 1 title \"SDRE\", \\\n"
+  gp += "plot 'sigma.csv' using (column(\"time_s\")):(column(\"sigma_max_P_sdre\")) with lines lw 3.5 lc rgb '#D55E00' dt 1 title \"SDRE\", \\\n"
         "     'sigma.csv' using (column(\"time_s\")):(column(\"sigma_max_P_thetad_paper\")) with lines lw 1.5 lc rgb '#0072B2' dt 2 title \"{/Symbol q}-D, " + paper + "\", \\\n"
         "     'sigma.csv' using (column(\"time_s\")):(column(\"sigma_max_P_thetad_tuned\")) with lines lw 1.5 lc rgb '#0072B2' dt 1 title \"{/Symbol q}-D, fitted " + tuned + "\"\n";
   gp += "set title \"relative difference to SDRE\"\nset ylabel \"({/Symbol s}_{{/Symbol q}D} - {/Symbol s}_{SDRE}) / {/Symbol s}_{SDRE}\"\nset xlabel 't [s]'\n";

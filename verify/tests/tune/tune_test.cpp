@@ -16,10 +16,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
 #include <sstream>
 #include <string>
 
@@ -127,6 +129,12 @@ struct SmallProblem {
 constexpr double kRecoveryTol = 1e-6;
 
 void expect_recovered(const tv::TuneStartResult& r, const SmallProblem& p) {
+  std::cout << "  start " << r.label << ": k = [" << r.k[0] << ", " << r.k[1] << "], a = [" << r.a[0] << ", " << r.a[1]
+            << "], cost " << r.cost0 << " -> " << r.cost << ", " << r.iterations << " iterations, " << r.evaluations
+            << " evaluations, " << r.termination << ", max |error| "
+            << std::max({std::abs(r.k[0] - p.k_true[0]), std::abs(r.k[1] - p.k_true[1]), std::abs(r.a[0] - p.a_true[0]),
+                         std::abs(r.a[1] - p.a_true[1])})
+            << "\n";
   for (std::size_t i = 0; i < 2; ++i) {
     EXPECT_NEAR(r.k[i], p.k_true[i], kRecoveryTol) << "start " << r.label << " k[" << i << "]";
     EXPECT_NEAR(r.a[i], p.a_true[i], kRecoveryTol) << "start " << r.label << " a[" << i << "]";
@@ -137,16 +145,20 @@ void expect_recovered(const tv::TuneStartResult& r, const SmallProblem& p) {
 
 TEST(Tune, RecoversKnownDampingOnASmallSdcModelFromSeveralStarts) {
   SmallProblem p;
-  tv::TuneSettings st;  // pointwise, absolute, default starts: paper, zero, mid
-  const tv::TuneFit fit = tv::fit_damping(p.sigma, p.times, p.target, st);
-  ASSERT_EQ(fit.starts.size(), 3U);
-  for (const auto& r : fit.starts) {
-    SCOPED_TRACE(r.label);
-    expect_recovered(r, p);
+  for (const auto d : {tv::FitDerivatives::Central, tv::FitDerivatives::Forward}) {
+    tv::TuneSettings st;  // pointwise, absolute, default starts: paper, zero, mid
+    st.derivatives = d;
+    std::cout << tv::to_string(d) << " differences:\n";
+    const tv::TuneFit fit = tv::fit_damping(p.sigma, p.times, p.target, st);
+    ASSERT_EQ(fit.starts.size(), 3U);
+    for (const auto& r : fit.starts) {
+      SCOPED_TRACE(std::string(tv::to_string(d)) + " " + r.label);
+      expect_recovered(r, p);
+    }
   }
 }
 
-TEST(Tune, SmoothedRelativeCriterionAndForwardDifferencesRecoverTheSameParameters) {
+TEST(Tune, SmoothedRelativeCriterionRecoversTheSameParameters) {
   // A moving average is linear, so the exact target is also the smoothed criterion's zero; the
   // relative weights do not move a zero either.
   SmallProblem p;
@@ -154,7 +166,6 @@ TEST(Tune, SmoothedRelativeCriterionAndForwardDifferencesRecoverTheSameParameter
   st.criterion = tv::FitCriterion::Smoothed;
   st.smoothing_window_s = 0.5;
   st.relative = true;
-  st.derivatives = tv::FitDerivatives::Forward;
   st.starts = {{"paper", {1.0, 1.0}, {0.01, 0.01}}};
   const tv::TuneFit fit = tv::fit_damping(p.sigma, p.times, p.target, st);
   ASSERT_EQ(fit.starts.size(), 1U);
@@ -172,14 +183,18 @@ TEST(TuneRlv, FitOnS01IsNotWorseThanThePaperParametersAndTheTunedDesignFlies) {
   st.max_iterations = 5;  // the claim holds after any number of iterations (test time)
   const tv::TuneRun run = tv::run_tune(df, sc, 1, st);
   // The rebuilt x_j are those the flight's SDRE saw: the same law on the same inputs gives the
-  // same torque (no rounding difference expected: identical operations).
-  EXPECT_EQ(run.trajectory.torque_mismatch, 0.0);
+  // same torque to rounding (the online SDRE solution is accurate to ~4e-15 relative on the
+  // ascent, sdre.hpp; measured mismatch ~5e-15). A mis-built sample (integral one cycle off,
+  // inertia of another cycle) changes u by far more than 1e-12 relative.
+  EXPECT_LE(run.trajectory.torque_mismatch, 1e-12);
   ASSERT_FALSE(run.fit.starts.empty());
   const auto& best = run.fit.starts[run.fit.best];
   // The paper's parameters are the start and the trust-region method accepts only steps that
   // lower the cost: the fitted cost cannot be above it. cost0 is Ceres' own evaluation at the
-  // start, cost_paper ours (same function, same arithmetic).
-  EXPECT_EQ(best.cost0, run.cost_paper);
+  // start, cost_paper ours: the same function, equal to rounding (Eigen's vectorized loops may
+  // sum in an order that depends on the data's alignment). sigma ~ 1e5 carries ~1e-10 absolute
+  // rounding against differences s_j - sigma_j of O(1): 1e-8 relative is a 100x margin.
+  EXPECT_NEAR(best.cost0, run.cost_paper, 1e-8 * run.cost_paper);
   EXPECT_LE(best.cost, run.cost_paper);
 
   const fs::path out = scratch("rlv_s01");
