@@ -988,9 +988,30 @@ std::string series_comparison_md(const Campaign& c) {
                            : std::string("n/a");
     });
   }
+  // Per scenario: passed runs, worst max Euler error and worst max control difference per design.
+  s += "\n| scenario |";
+  for (const char* what : {"passed", "worst max Euler error [deg]", "worst max control difference"})
+    for (const auto& key : cols) s += fmt::format(" {}: {} |", what, c.pair(key).design);
+  s += "\n|---|";
+  for (std::size_t i = 0; i < 3 * cols.size(); ++i) s += "---|";
+  s += "\n";
+  for (const auto& sc : c.scenarios) {
+    s += "| " + sc["id"].get<std::string>() + " |";
+    for (const auto& key : cols) {
+      const json& jc = sc["controllers"][key];
+      s += fmt::format(" {}/{} |", jc["passed"].get<long>(), jc["runs"].get<long>());
+    }
+    for (const char* m : {"max_euler_error_deg", "control_rel_diff_max"}) {
+      for (const auto& key : cols) {
+        const json& jm = sc["controllers"][key]["metrics"];
+        s += " " + (jm.contains(m) ? fmt_num(jm[m]["worst"]) : std::string("n/a")) + " |";
+      }
+    }
+    s += "\n";
+  }
   s += "\nThe same scenarios, runs and dispersion draws for every column; the control difference is "
        "||u_θD − u_SDRE|| / max(||u_SDRE||, 1 kN m) against an SDRE shadow fed the same inputs (columns present "
-       "with `compare_with_sdre`). Per-scenario pass counts: the pass-rate table at the end.\n\n";
+       "with `compare_with_sdre`); the pass-rate table at the end has every pair.\n\n";
   return s;
 }
 

@@ -31,6 +31,8 @@
 #include "thetad/verify/tune.hpp"
 #include "thetad/verify/tune_rlv.hpp"
 
+#include <fmt/format.h>
+
 namespace {
 
 namespace fs = std::filesystem;
@@ -289,6 +291,40 @@ TEST(TuneCli, ExistingOutExits2AndLeavesItUntouched) {
   EXPECT_NE(r.err.find("already exists"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(out / "keep.txt"), "mine");
   EXPECT_EQ(std::distance(fs::directory_iterator(out), fs::directory_iterator{}), 1);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Closing the loop: a campaign flying theta-D with the paper's and the tuned series gets the
+// report's side-by-side section, with each design's series read from its file.
+
+TEST(TuneReport, CampaignWithPaperAndTunedDesignsReportsThemSideBySide) {
+  const fs::path out = scratch("campaign");
+  const std::string tuned = std::string(THETAD_SOURCE_DIR) + "/data/designs/rlv_ascent_error_rotation_tuned_s01.toml";
+  const CliRun r = thetad("campaign --scenarios S01 --controllers thetad --runs 1 --history-runs 1 --design " +
+                          kDefaultDesign + " --design " + tuned + " --quiet --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string md = slurp(out / "report.md");
+  const auto at = md.find("## θ-D side by side per design (tuned vs paper parameters)");
+  ASSERT_NE(at, std::string::npos) << md;
+  const std::string sec = md.substr(at, md.find("\n## ", at + 1) - at);
+  const tv::DesignFile t = tv::load_design_file(tuned);
+  EXPECT_NE(sec.find("k = [1, 1], a = [0.01, 0.01] 1/s"), std::string::npos) << sec;
+  EXPECT_NE(sec.find(fmt::format("k = [{:.4g}], a = [{:.4g}] 1/s", fmt::join(t.parameters.k, ", "),
+                                 fmt::join(t.parameters.a, ", "))),
+            std::string::npos)
+      << sec;
+  EXPECT_NE(sec.find("tuned (`thetad tune`)"), std::string::npos) << sec;
+  EXPECT_NE(sec.find("as given"), std::string::npos) << sec;
+  // the summary's own numbers, per column: runs passed and the agreement (the shadow flew)
+  const auto summary = nlohmann::json::parse(slurp(out / "summary.json"));
+  for (const auto& [key, c] : summary["controllers"].items()) {
+    EXPECT_NE(sec.find(fmt::format("{}/{} (", c["passed"].get<long>(), c["runs"].get<long>())), std::string::npos) << key;
+    ASSERT_TRUE(c["worst"].contains("control_rel_diff_max")) << key;
+    EXPECT_NE(sec.find(fmt::format("{:.3g} (S01)", c["worst"]["control_rel_diff_max"]["value"].get<double>())),
+              std::string::npos)
+        << key << sec;
+  }
+  fs::remove_all(out);
 }
 
 }  // namespace
