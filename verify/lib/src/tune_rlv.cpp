@@ -3,6 +3,7 @@
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // GCC 12 false positive in Eigen rcond (CareSolver<9>)
 #endif
 #include "thetad/verify/tune_rlv.hpp"
+#include "thetad/verify/tune_sdc.hpp"
 
 #include "thetad/verify/atomic_file.hpp"
 #include "thetad/verify/controllers.hpp"

@@ -30,6 +30,7 @@
 #include "thetad/verify/simulation.hpp"
 #include "thetad/verify/tune.hpp"
 #include "thetad/verify/tune_rlv.hpp"
+#include "thetad/verify/tune_sdc.hpp"
 
 #include <fmt/format.h>
 
