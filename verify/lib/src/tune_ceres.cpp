@@ -22,9 +22,6 @@
 #include <cmath>
 #include <limits>
 #include <memory>
-#ifndef THETAD_TUNE_LS
-#define THETAD_TUNE_LS 0
-#endif
 
 namespace thetad::verify {
 
@@ -33,9 +30,9 @@ namespace {
 class SigmaCost final : public ceres::CostFunction {
  public:
   SigmaCost(SigmaModel& model, std::span<const double> times, std::span<const double> target, const TuneSettings& s,
-            int* evaluations)
+            int* evaluations, double scale)
       : model_(&model), times_(times), target_(target), settings_(s), evaluations_(evaluations),
-        K_(model.terms()) {
+        K_(model.terms()), scale_(scale) {
     set_num_residuals(static_cast<int>(model.samples()));
     mutable_parameter_block_sizes()->push_back(2 * K_);
   }
@@ -83,8 +80,10 @@ class SigmaCost final : public ceres::CostFunction {
     std::vector<double> sig(model_->samples());
     if (!model_->sigma(std::span<const double>(p, K), std::span<const double>(p + K, K), sig)) return false;
     r = fit_residuals(times_, target_, sig, settings_);
-    for (const double v : r)
+    for (double& v : r) {
+      v *= scale_;
       if (!std::isfinite(v)) return false;
+    }
     return true;
   }
 
@@ -93,6 +92,7 @@ class SigmaCost final : public ceres::CostFunction {
   const TuneSettings& settings_;
   int* evaluations_;
   int K_;
+  double scale_;  // residuals times 1 / sqrt(cost at the start)
 };
 
 }  // namespace
@@ -123,9 +123,16 @@ TuneFit fit_damping(SigmaModel& model, std::span<const double> times, std::span<
     std::vector<double> p(st.k);
     p.insert(p.end(), st.a.begin(), st.a.end());
     const auto t0 = std::chrono::steady_clock::now();
+    // The residuals are scaled so that the cost at the start is 1: Ceres' gradient tolerance is
+    // absolute, and the criteria's costs span ~20 orders of magnitude (RLV S01: 2e5 absolute at
+    // the paper's start, 1e-14 relative near the minimum). Costs are reported unscaled.
+    res.cost0 = fit_cost(model, times, target, settings, st.k, st.a);
+    ++res.evaluations;
+    const double c0 = res.cost0;
+    const double scale = std::isfinite(c0) && c0 > 0.0 ? 1.0 / std::sqrt(c0) : 1.0;
     ceres::Problem::Options po;
     ceres::Problem problem(po);
-    problem.AddResidualBlock(new SigmaCost(model, times, target, settings, &res.evaluations), nullptr, p.data());
+    problem.AddResidualBlock(new SigmaCost(model, times, target, settings, &res.evaluations, scale), nullptr, p.data());
     for (int i = 0; i < K; ++i) {
       problem.SetParameterLowerBound(p.data(), i, settings.bounds.k_min);
       problem.SetParameterUpperBound(p.data(), i, settings.bounds.k_max);
@@ -144,7 +151,7 @@ TuneFit fit_damping(SigmaModel& model, std::span<const double> times, std::span<
     opt.num_threads = 1;
     // No projected line search after a bounded step: it evaluates the gradient (a full
     // finite-difference Jacobian, 2K or 4K sigma histories) at each trial point.
-    opt.max_num_line_search_step_size_iterations = THETAD_TUNE_LS;
+    opt.max_num_line_search_step_size_iterations = 0;  // S01: 1077 -> 423 evaluations, same fit
     opt.logging_type = ceres::SILENT;
     opt.minimizer_progress_to_stdout = false;
     ceres::Solver::Summary sum;
@@ -152,10 +159,8 @@ TuneFit fit_damping(SigmaModel& model, std::span<const double> times, std::span<
     res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     res.k.assign(p.begin(), p.begin() + K);
     res.a.assign(p.begin() + K, p.end());
-    // Ceres' cost is 1/2 sum r^2; report the criterion sum r^2.
-    res.cost0 = 2.0 * sum.initial_cost;
-    res.cost = sum.final_cost >= 0.0 ? 2.0 * sum.final_cost : std::numeric_limits<double>::infinity();
-    if (sum.initial_cost < 0) res.cost0 = fit_cost(model, times, target, settings, st.k, st.a);
+    // Ceres' cost is 1/2 sum (scale r)^2; report the criterion sum r^2.
+    res.cost = sum.final_cost >= 0.0 ? 2.0 * sum.final_cost / (scale * scale) : std::numeric_limits<double>::infinity();
     res.iterations = sum.iterations.empty() ? 0 : static_cast<int>(sum.iterations.size()) - 1;
     res.termination = ceres::TerminationTypeToString(sum.termination_type);
     res.message = sum.message;

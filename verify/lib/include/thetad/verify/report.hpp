@@ -15,6 +15,8 @@
 //   - the controllers' time per cycle (timing.json).
 // Tables: the designs (label, formulation, file, fingerprint), pass rate per pair and
 // scenario, worst cases, side-by-side score. Reads summary.json schema /1 and /2.
+// With theta-D flown for several designs: their series (k_i, a_i), pass rates, worst Euler errors
+// and theta-D-vs-SDRE control agreement side by side ("tuned vs paper parameters", thetad tune).
 #pragma once
 
 #include <filesystem>
