@@ -12,8 +12,14 @@ target_link_libraries(thetad_verify
   PUBLIC thetad::core thetad::reference tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json fmt::fmt
   PRIVATE OpenMP::OpenMP_CXX)
 # Ceres Solver for `thetad tune` (the Appendix fit); only src/tune_ceres.cpp includes it.
+# Debian's libceres.a brings ATLAS (libf77blas.so.3, libatlas.so.3) as link dependencies. The
+# generic libblas.so.3 / liblapack.so.3 must come first among an executable's NEEDED libraries, or
+# ATLAS's dgemm_ & co. would shadow the BLAS that LD_LIBRARY_PATH selects (docs/design.md §2,
+# verify/tests/backend): link them unconditionally ahead of Ceres.
 find_package(Ceres REQUIRED)
-target_link_libraries(thetad_verify PRIVATE Ceres::ceres)
+# (One linker-option item, so that CMake does not merge it with LAPACK::LAPACK further down.)
+target_link_libraries(thetad_verify PRIVATE "-Wl,--push-state,--no-as-needed,-lblas,-llapack,--pop-state"
+                                            Ceres::ceres)
 target_compile_definitions(thetad_verify PUBLIC THETAD_DATA_DIR="${PROJECT_SOURCE_DIR}/data"
                                                  THETAD_VERSION="${PROJECT_VERSION}")
 thetad_configure_target(thetad_verify)
