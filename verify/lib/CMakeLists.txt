@@ -16,4 +16,13 @@ target_compile_definitions(thetad_verify PUBLIC THETAD_VERSION="${PROJECT_VERSIO
 # in. A build-tree executable finds the source tree's data/ through this marker at the top of
 # the build directory; no install rule copies it, so an installed tool cannot see it.
 file(WRITE ${PROJECT_BINARY_DIR}/thetad-data-dir.txt "${PROJECT_SOURCE_DIR}/data\n")
+# Ceres Solver for `thetad tune` (the Appendix fit); only src/tune_ceres.cpp includes it.
+# Debian's libceres.a brings ATLAS (libf77blas.so.3, libatlas.so.3) as link dependencies. The
+# generic libblas.so.3 / liblapack.so.3 must come first among an executable's NEEDED libraries, or
+# ATLAS's dgemm_ & co. would shadow the BLAS that LD_LIBRARY_PATH selects (docs/design.md §2,
+# verify/tests/backend): link them unconditionally ahead of Ceres.
+find_package(Ceres REQUIRED)
+# (One linker-option item, so that CMake does not merge it with LAPACK::LAPACK further down.)
+target_link_libraries(thetad_verify PRIVATE "-Wl,--push-state,--no-as-needed,-lblas,-llapack,--pop-state"
+                                            Ceres::ceres)
 thetad_configure_target(thetad_verify)
