@@ -33,6 +33,7 @@
 #include "thetad/verify/campaign.hpp"
 #include "thetad/verify/data_dir.hpp"
 #include "thetad/verify/design_file.hpp"
+#include "thetad/verify/vehicle.hpp"
 #include "thetad/verify/progress.hpp"
 #include "thetad/verify/report.hpp"
 #include "thetad/verify/simulation.hpp"
@@ -65,6 +66,7 @@ struct CampaignArgs {
   std::string history_scenarios;
   std::string catalog;
   std::vector<std::string> designs;
+  std::string vehicle;
   std::string out;
   std::string shard;
   bool no_report = false;
@@ -193,6 +195,8 @@ thetad::cli::Action setup_campaign(CLI::App& app) {
                   "default: " + tv::default_design_file().string() + ")")
       ->expected(1)
       ->take_all();
+  sub->add_option("--vehicle", a->vehicle,
+                  "vehicle file (replaces the config's `vehicle`; default: " + tv::default_vehicle_file().string() + ")");
   sub->add_option("--out", a->out, "output directory (created; must be empty unless --force)")->required();
   sub->add_flag("--no-report", a->no_report, "do not run `thetad report` at the end");
   sub->add_flag("--force", a->force, "replace a previous campaign in --out");
@@ -259,6 +263,7 @@ int run(const CampaignArgs& args) {
           cfg.designs.emplace_back(d);
         }
       }
+      if (!a->vehicle.empty()) cfg.vehicle = a->vehicle;
       if (!a->shard.empty()) std::tie(cfg.shard_index, cfg.shard_count) = parse_shard(a->shard);
       if (a->resume && a->force) throw tv::InputError("--resume and --force exclude each other");
       plan = tv::plan_campaign(cfg);

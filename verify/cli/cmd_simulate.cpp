@@ -1,4 +1,4 @@
-// `thetad simulate SCENARIO --controller thetad|sdre|lqr|pid [--design FILE] [--seed S] --out DIR
+// `thetad simulate SCENARIO --controller thetad|sdre|lqr|pid [--design FILE] [--vehicle FILE] [--seed S] --out DIR
 //                  [--force] [--compare-sdre] [--timing] [--delay 0|1]`
 //
 // Flies one scenario (a catalog id such as S01, or the path of a scenario file) and
@@ -6,7 +6,8 @@
 // DIR/history.csv. Refuses a non-empty DIR unless --force. theta-D, LQR and SDRE (and
 // the --compare-sdre shadow) fly the design FILE (default: default_design_file(), design_file.hpp);
 // metrics.json records it under "design" (path, label, fingerprint, attitude_error;
-// null for PID, which flies no theta-D design).
+// null for PID, which flies no theta-D design). Every controller flies the vehicle FILE
+// (default: default_vehicle_file(), vehicle.hpp).
 // Exit codes: 0 all criteria passed, 1 a criterion failed, 2 bad input (nothing written).
 #include <filesystem>
 #include <iostream>
@@ -19,6 +20,7 @@
 #include "thetad/verify/campaign.hpp"
 #include "thetad/verify/design_file.hpp"
 #include "thetad/verify/simulation.hpp"
+#include "thetad/verify/vehicle.hpp"
 
 namespace {
 namespace fs = std::filesystem;
@@ -28,6 +30,7 @@ struct SimulateArgs {
   std::string scenario;
   std::string controller = "thetad";
   std::string design;
+  std::string vehicle;
   unsigned long long seed = 1;
   std::string out;
   bool force = false;
@@ -41,6 +44,7 @@ int run_simulate(const SimulateArgs& a) {
   tv::Scenario sc;
   tv::RunOptions opt;
   std::optional<tv::DesignInfo> design;  // the design flown; none for PID
+  std::error_code ec;
   try {
     sc = tv::resolve_scenario(a.scenario);
     opt.controller = tv::parse_controller(a.controller);
@@ -51,12 +55,17 @@ int run_simulate(const SimulateArgs& a) {
       if (opt.controller != tv::ControllerKind::Pid) design = d;
     }
     opt.design_file = file;
+    // Validated before anything is written (load_vehicle names file:line:column).
+    opt.vehicle_file = a.vehicle.empty() ? tv::default_vehicle_file() : fs::path(a.vehicle);
+    if (!fs::is_regular_file(opt.vehicle_file, ec)) {
+      throw tv::InputError(opt.vehicle_file.string(), 0, 0, "vehicle file not found");
+    }
+    (void)tv::load_vehicle(opt.vehicle_file);
   } catch (const tv::InputError& e) {
     std::cerr << "thetad simulate: " << e.what() << '\n';
     return kExitBadInput;
   }
   const fs::path out(a.out);
-  std::error_code ec;
   if (fs::exists(out, ec)) {
     if (!fs::is_directory(out, ec)) {
       std::cerr << "thetad simulate: --out " << out.string() << " exists and is not a directory\n";
@@ -108,6 +117,8 @@ thetad::cli::Action setup(CLI::App& app) {
   sub->add_option("--design", args->design,
                   "theta-D design file flown by thetad, lqr, sdre and the SDRE shadow (default: " +
                       tv::default_design_file().string() + ")");
+  sub->add_option("--vehicle", args->vehicle,
+                  "Vehicle file flown by every controller (default: " + tv::default_vehicle_file().string() + ")");
   sub->add_option("--seed", args->seed, "Seed of the dispersion and noise generator")->capture_default_str();
   sub->add_option("--out", args->out, "Output directory (metrics.json, history.csv)")->required();
   sub->add_flag("--force", args->force, "Overwrite a non-empty output directory");

@@ -28,6 +28,7 @@
 #include "thetad/verify/atomic_file.hpp"
 #include "thetad/verify/design_file.hpp"
 #include "thetad/verify/progress.hpp"
+#include "thetad/verify/vehicle.hpp"
 
 namespace thetad::verify {
 namespace fs = std::filesystem;
@@ -190,6 +191,17 @@ CampaignConfig load_campaign_config(const fs::path& file) {
         }
         cfg.designs.push_back(resolved);
       }
+    } else if (key == "vehicle") {
+      // Relative to the campaign file (as designs); a missing file is an error at the key.
+      const auto* s = node.as_string();
+      if (s == nullptr) toml_fail(file, node.source(), "vehicle: expected a string (a vehicle file path)");
+      const fs::path p(s->get());
+      const fs::path resolved = p.is_absolute() ? p : file.parent_path() / p;
+      std::error_code ec;
+      if (!fs::is_regular_file(resolved, ec)) {
+        toml_fail(file, node.source(), fmt::format("vehicle: vehicle file '{}' not found ({})", s->get(), resolved.string()));
+      }
+      cfg.vehicle = resolved;
     } else if (key == "description") {
       if (node.as_string() == nullptr) toml_fail(file, node.source(), "description: expected a string");
     } else {
@@ -232,6 +244,19 @@ std::string catalog_fingerprint(const std::vector<Scenario>& catalog) {
     std::ostringstream ss;
     ss << in.rdbuf();
     eat(ss.str());
+  }
+  return fmt::format("fnv1a64:{:016x}", h);
+}
+
+std::string file_fingerprint(const fs::path& file) {
+  // FNV-1a 64 over the file's bytes.
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  for (const char c : ss.str()) {
+    h ^= static_cast<unsigned char>(c);
+    h *= 0x100000001b3ULL;
   }
   return fmt::format("fnv1a64:{:016x}", h);
 }
@@ -297,6 +322,17 @@ CampaignPlan plan_campaign(const CampaignConfig& config) {
     if (!seen.insert(k).second) throw InputError(fmt::format("controllers: '{}' is listed twice", name));
     plan.controllers.push_back(k);
   }
+  // Vehicle: loaded here so that a missing or bad file stops the campaign before it writes
+  // anything (load_vehicle names the file, with line:column for a TOML error).
+  plan.vehicle_file = (config.vehicle.empty() ? default_vehicle_file() : config.vehicle).lexically_normal();
+  {
+    std::error_code ec;
+    if (!fs::is_regular_file(plan.vehicle_file, ec)) {
+      throw InputError(plan.vehicle_file.string(), 0, 0, "vehicle file not found");
+    }
+    (void)load_vehicle(plan.vehicle_file);
+  }
+  plan.vehicle_fingerprint = file_fingerprint(plan.vehicle_file);
   // Designs: each loaded and synthesized once here, so that a bad one stops the campaign
   // before anything is written.
   const std::vector<fs::path> files = config.designs.empty() ? std::vector<fs::path>{default_design_file()} : config.designs;
@@ -447,6 +483,7 @@ json plan_to_json(const CampaignPlan& plan) {
   for (const auto k : plan.controllers) j["controllers"].push_back(std::string(to_string(k)));
   j["designs"] = json::array();
   for (const auto& d : plan.designs) j["designs"].push_back(to_json(d));
+  j["vehicle"] = {{"path", plan.vehicle_file.string()}, {"fingerprint", plan.vehicle_fingerprint}};
   j["pairs"] = json::array();
   for (const auto& p : plan.pairs) {
     j["pairs"].push_back({{"key", p.key},
@@ -511,6 +548,8 @@ CampaignPlan plan_from_campaign_json(const json& j, const fs::path& file) {
     for (const auto& s : j.at("scenarios")) cfg.scenarios.push_back(s.at("id").get<std::string>());
     cfg.designs.clear();
     for (const auto& d : j.at("designs")) cfg.designs.emplace_back(d.at("path").get<std::string>());
+    // A campaign.json without one (older tools) re-plans with the default and differs at "vehicle".
+    if (j.contains("vehicle")) cfg.vehicle = j.at("vehicle").at("path").get<std::string>();
     cfg.history_scenarios = {"all"};  // replaced by the recorded list below
     if (j.contains("shard")) {
       const std::string sh = j.at("shard").get<std::string>();
@@ -785,6 +824,7 @@ CampaignOutcome run_campaign(const CampaignPlan& plan, const fs::path& out_dir, 
       opt.controller = pair.controller;
       // PID reads no theta-D design; the design file is left empty (= the default) for it.
       if (pair.design >= 0) opt.design_file = plan.designs[static_cast<std::size_t>(pair.design)].file;
+      opt.vehicle_file = plan.vehicle_file;
       // Independent of the pair: run k of every controller and design flies the same draw.
       opt.seed = derive_seed(plan.config.seed, sc.id, k);
       opt.record_history = true;  // every run: its 1 Hz error trace feeds the Monte Carlo envelopes

@@ -218,7 +218,7 @@ std::shared_ptr<const Vehicle> cached_vehicle(const std::filesystem::path& file)
 RunResult run_scenario(const Scenario& sc, const RunOptions& opt) {
   opt.validate();
   const std::shared_ptr<const Vehicle> vehicle =
-      cached_vehicle(opt.vehicle_dir.empty() ? default_vehicle_file() : opt.vehicle_dir / "x33_synthetic.toml");
+      cached_vehicle(opt.vehicle_file.empty() ? default_vehicle_file() : opt.vehicle_file);
   const Vehicle& veh = *vehicle;
   const double dt_ctrl = 1.0 / kControlRate;
   const int n_sub = static_cast<int>(std::lround(opt.sim_rate_hz / kControlRate));

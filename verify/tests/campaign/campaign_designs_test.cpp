@@ -12,6 +12,9 @@
 #include <cstdint>
 #include <map>
 #include <set>
+#include <sstream>
+#include <string>
+#include <vector>
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
@@ -20,6 +23,7 @@
 #include "thetad/verify/campaign.hpp"
 #include "thetad/verify/design_file.hpp"
 #include "thetad/verify/simulation.hpp"
+#include "thetad/verify/vehicle.hpp"
 
 namespace fs = std::filesystem;
 namespace tv = thetad::verify;
@@ -349,5 +353,124 @@ TEST(ReportDesigns, PassTableAndPlotsLabelEachControllerDesignPair) {
   const std::string gp = slurp(d / "out/plots/report.gp");
   EXPECT_NE(gp.find("D \\\\@ alpha"), std::string::npos);
   EXPECT_NE(gp.find("D \\\\@ beta"), std::string::npos);
+  fs::remove_all(d);
+}
+
+// ---------------------------------------------------------------------------
+// --vehicle (thetad campaign and thetad simulate)
+// ---------------------------------------------------------------------------
+
+namespace {
+
+// A copy of the default vehicle with the pitch inertia (trajectory column "iyy") x1.25 in
+// every row, saved as dir/heavy_pitch.toml: a vehicle that is not flown shows in the metrics.
+fs::path heavier_pitch_vehicle(const fs::path& dir) {
+  const fs::path def = tv::default_vehicle_file();
+  std::istringstream in(slurp(def));
+  std::string out, line;
+  int changed = 0;
+  while (std::getline(in, line)) {
+    if (line.rfind("  [", 0) == 0) {
+      // "  [tau, t, alt, v, mach, qbar, thrust, mass, ixx, iyy, izz, ixz, dz],"
+      std::vector<std::string> f;
+      std::size_t start = 3;
+      for (std::size_t p; (p = line.find(", ", start)) != std::string::npos; start = p + 2) f.push_back(line.substr(start, p - start));
+      f.push_back(line.substr(start));
+      if (f.size() == 13) {
+        f[9] = fmt::format("{}", 1.25 * std::stod(f[9]));
+        line = "  [" + f[0];
+        for (std::size_t i = 1; i < f.size(); ++i) line += ", " + f[i];
+        ++changed;
+      }
+    }
+    out += line + '\n';
+  }
+  EXPECT_GT(changed, 10) << def << ": trajectory rows not recognized";
+  const fs::path p = dir / "heavy_pitch.toml";
+  std::ofstream(p, std::ios::binary) << out;
+  return p;
+}
+
+std::vector<std::string> vehicle_campaign(const fs::path& out, const std::vector<std::string>& extra) {
+  std::vector<std::string> args{"campaign", "--config", smoke_config(), "--scenarios", "S01", "--controllers", "thetad",
+                                "--runs", "1", "--history-runs", "0", "--no-report", "--quiet", "--out", out.string()};
+  args.insert(args.end(), extra.begin(), extra.end());
+  return args;
+}
+
+}  // namespace
+
+TEST(CampaignVehicle, FliesAndRecordsTheGivenVehicleAndResumeRefusesAnother) {
+  const fs::path d = scratch("campaign_vehicle");
+  const fs::path heavy = heavier_pitch_vehicle(d);
+  const auto a = run_cli(vehicle_campaign(d / "default", {}), d / "log_a");
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  const auto b = run_cli(vehicle_campaign(d / "heavy", {"--vehicle", heavy.string()}), d / "log_b");
+  ASSERT_EQ(b.exit_code, 0) << b.err;
+  const json ca = read(d / "default" / "campaign.json"), cb = read(d / "heavy" / "campaign.json");
+  EXPECT_EQ(fs::path(ca["vehicle"]["path"].get<std::string>()), tv::default_vehicle_file().lexically_normal());
+  EXPECT_EQ(ca["vehicle"]["fingerprint"], fnv1a64_of(tv::default_vehicle_file()));
+  EXPECT_EQ(fs::path(cb["vehicle"]["path"].get<std::string>()), heavy.lexically_normal());
+  EXPECT_EQ(cb["vehicle"]["fingerprint"], fnv1a64_of(heavy));
+  // Same seed and design, 25% more pitch inertia: the flight (hence metrics.json) differs.
+  const json ma = read(d / "default" / tv::run_directory("S01", "thetad", 0) / "metrics.json");
+  const json mb = read(d / "heavy" / tv::run_directory("S01", "thetad", 0) / "metrics.json");
+  EXPECT_EQ(ma["seed"], mb["seed"]);
+  EXPECT_NE(ma["metrics"].dump(), mb["metrics"].dump());
+  // Resuming the default campaign with another vehicle is refused at the vehicle key.
+  const std::string before = slurp(d / "default" / "campaign.json");
+  const auto r = run_cli(vehicle_campaign(d / "default", {"--vehicle", heavy.string(), "--resume"}), d / "log_r");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find("'vehicle."), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(d / "default" / "campaign.json"), before);
+  // Resuming with the same vehicle is accepted (nothing left to fly).
+  const auto ok = run_cli(vehicle_campaign(d / "heavy", {"--vehicle", heavy.string(), "--resume"}), d / "log_ok");
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  fs::remove_all(d);
+}
+
+TEST(CampaignVehicle, MissingOrBadVehicleExitsTwoNamingItAndWritesNothing) {
+  const fs::path d = scratch("campaign_bad_vehicle");
+  const fs::path absent = d / "absent.toml";
+  const fs::path out = d / "out";
+  auto r = run_cli(vehicle_campaign(out, {"--vehicle", absent.string()}), d / "log");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  EXPECT_NE(r.err.find(absent.string()), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "something was written";
+  // A TOML error inside the vehicle file: file:line:column.
+  std::string text = slurp(tv::default_vehicle_file());
+  const auto pos = text.find("tau_meco_s = ");
+  ASSERT_NE(pos, std::string::npos);
+  text.replace(pos, 13, "tau_meco_s = = ");
+  int line = 1;
+  for (std::size_t i = 0; i < pos; ++i) line += text[i] == '\n';
+  const fs::path bad = d / "bad.toml";
+  std::ofstream(bad) << text;
+  r = run_cli(vehicle_campaign(out, {"--vehicle", bad.string()}), d / "log");
+  EXPECT_EQ(r.exit_code, 2) << r.err;
+  const std::string prefix = bad.string() + ":" + std::to_string(line) + ":";
+  EXPECT_NE(r.err.find(prefix), std::string::npos) << "expected '" << prefix << "' in: " << r.err;
+  EXPECT_FALSE(fs::exists(out)) << "something was written";
+  fs::remove_all(d);
+}
+
+TEST(SimulateVehicle, FliesTheGivenVehicleAndRefusesAMissingOne) {
+  const fs::path d = scratch("sim_vehicle");
+  const fs::path heavy = heavier_pitch_vehicle(d);
+  auto sim = [&](const std::string& tag, const std::vector<std::string>& extra) {
+    std::vector<std::string> args{"simulate", "S01", "--controller", "thetad", "--seed", "11", "--out", (d / tag).string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return run_cli(args, d / ("log_" + tag));
+  };
+  const auto a = sim("default", {});
+  EXPECT_LE(a.exit_code, 1) << a.err;  // 0 pass, 1 a criterion failed: both are results
+  const auto b = sim("heavy", {"--vehicle", heavy.string()});
+  EXPECT_LE(b.exit_code, 1) << b.err;
+  const json ma = read(d / "default" / "metrics.json"), mb = read(d / "heavy" / "metrics.json");
+  EXPECT_NE(ma["metrics"].dump(), mb["metrics"].dump());  // 25% more pitch inertia was flown
+  const auto c = sim("absent", {"--vehicle", (d / "absent.toml").string()});
+  EXPECT_EQ(c.exit_code, 2) << c.err;
+  EXPECT_NE(c.err.find((d / "absent.toml").string()), std::string::npos) << c.err;
+  EXPECT_FALSE(fs::exists(d / "absent")) << "something was written";
   fs::remove_all(d);
 }

@@ -91,6 +91,7 @@ struct CampaignConfig {
   /// theta-D design files flown side by side; empty = {default_design_file()}. theta-D,
   /// LQR and SDRE (and the SDRE shadow) fly once per design, PID once (it uses none).
   std::vector<std::filesystem::path> designs;
+  std::filesystem::path vehicle;  ///< vehicle TOML flown by every run; "" = default_vehicle_file()
   /// Shard I of N (`--shard I/N`): this invocation runs the tasks i with i mod N == I - 1
   /// (task index below), a deterministic, interleaved 1/N of the plan. 1/1: everything.
   int shard_index = 1;
@@ -103,7 +104,7 @@ struct CampaignConfig {
 /// (scenarios = "all" or a list of IDs, controllers, runs, seed, jobs,
 /// history_runs, history_scenarios ("all", "paper" or a list of IDs),
 /// history_rate_hz, compare_with_sdre, catalog_dir relative to the file, designs = a list of
-/// design files relative to the campaign file). Unknown keys, wrong types and a design file
+/// design files relative to the campaign file, vehicle = a vehicle file relative to it). Unknown keys, wrong types and a design file
 /// that does not exist throw InputError with file:line:column (of the key's element).
 [[nodiscard]] CampaignConfig load_campaign_config(const std::filesystem::path& file);
 
@@ -124,12 +125,15 @@ struct CampaignPlan {
   std::vector<CampaignPair> pairs;
   std::vector<char> keep_history;           ///< per scenario: its runs < history_runs keep history.csv
   std::string catalog_fingerprint;          ///< fnv1a64 over the catalog's file names + bytes
+  std::filesystem::path vehicle_file;       ///< resolved config.vehicle (loaded and validated)
+  std::string vehicle_fingerprint;          ///< fnv1a64 over the vehicle file's bytes
   [[nodiscard]] std::size_t total_runs() const noexcept;
 };
 
 /// Loads the catalog and the design files, resolves IDs and controller names. Throws
 /// InputError for an unknown scenario ID or controller, a duplicate, a bad catalog, a
-/// bad design file, or two designs with the same label (file stem).
+/// bad design file, two designs with the same label (file stem), or a missing or bad
+/// vehicle file (file:line:column).
 [[nodiscard]] CampaignPlan plan_campaign(const CampaignConfig& config);
 
 /// Outcome of run_campaign.

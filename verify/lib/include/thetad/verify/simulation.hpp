@@ -186,7 +186,7 @@ struct RunOptions {
   bool compare_with_sdre = false;
   double sim_rate_hz = 200.0;      ///< RK4 rate, >= 200, an integer multiple of 50
   std::filesystem::path design_file{};  ///< "" = default_design_file() (design_file.hpp)
-  std::filesystem::path vehicle_dir{};  ///< "" = data/vehicle
+  std::filesystem::path vehicle_file{};  ///< vehicle TOML; "" = default_vehicle_file()
   /// Optional observer of each 50 Hz control cycle, called with the inputs the controller is
   /// about to receive (thetad tune records the SDRE trajectory from them, tune.hpp). Empty =
   /// not called. Must not throw. Not part of a run's identity (campaigns leave it empty).
