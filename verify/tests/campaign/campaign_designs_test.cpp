@@ -474,3 +474,31 @@ TEST(SimulateVehicle, FliesTheGivenVehicleAndRefusesAMissingOne) {
   EXPECT_FALSE(fs::exists(d / "absent")) << "something was written";
   fs::remove_all(d);
 }
+
+TEST(CampaignVehicle, ConfigVehicleKeyIsRelativeToTheFileAndAMissingOneIsReportedAtTheKey) {
+  const fs::path d = scratch("campaign_config_vehicle");
+  const fs::path heavy = heavier_pitch_vehicle(d);
+  const fs::path sub = d / "cfg";
+  fs::create_directories(sub);
+  auto write_config = [&](const std::string& name, const std::string& vehicle) {
+    const fs::path p = sub / name;
+    std::ofstream(p) << "[campaign]\nscenarios = [\"S01\"]\ncontrollers = [\"thetad\"]\nruns = 1\nhistory_runs = 0\n"
+                     << "vehicle = \"" << vehicle << "\"\n";
+    return p;
+  };
+  const fs::path good = write_config("good.toml", "../heavy_pitch.toml");
+  const auto r = run_cli({"campaign", "--config", good.string(), "--no-report", "--quiet", "--out", (d / "out").string()},
+                         d / "log");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json c = read(d / "out" / "campaign.json");
+  EXPECT_EQ(fs::path(c["vehicle"]["path"].get<std::string>()), heavy.lexically_normal());
+  // Line 6, column 1: the `vehicle` key of the file written above.
+  const fs::path bad = write_config("bad.toml", "absent.toml");
+  const auto b = run_cli({"campaign", "--config", bad.string(), "--no-report", "--quiet", "--out", (d / "out2").string()},
+                         d / "log");
+  EXPECT_EQ(b.exit_code, 2) << b.err;
+  EXPECT_NE(b.err.find("absent.toml"), std::string::npos) << b.err;
+  EXPECT_NE(b.err.find(bad.string() + ":6:"), std::string::npos) << b.err;
+  EXPECT_FALSE(fs::exists(d / "out2"));
+  fs::remove_all(d);
+}
