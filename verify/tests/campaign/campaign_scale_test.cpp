@@ -57,6 +57,13 @@ std::map<std::string, std::string> metrics_files(const fs::path& dir) {
   return m;
 }
 
+// Runs per scenario and controller of the campaigns the interrupt tests stop: 2 x 3 x 40 = 240
+// runs of ~25 ms CPU, ~3 s wall on two idle cores. The signal goes out once 2-3 runs exist
+// (~50 ms in); the campaign must still be running when it arrives -- for mpirun, after it has
+// forwarded the signal to the ranks. With 48 runs (~0.6 s) an idle machine finished the whole
+// campaign first (CI, 2026-12-17); 240 leave a margin of seconds, at ~6 CPU-s per campaign.
+constexpr int kInterruptRuns = 40;
+
 bool wait_for_runs(const fs::path& out, std::size_t n, double timeout_s) {
   const auto t0 = std::chrono::steady_clock::now();
   while (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < timeout_s) {
@@ -147,7 +154,8 @@ TEST(CampaignMpi, SummaryIsByteIdenticalForTwoAndThreeRanksWithOneOrTwoJobsEach)
 TEST(CampaignMpi, SigintToMpirunKeepsFinishedRunsNoSummaryAndResumeOnThreeRanksMatches) {
   THETAD_REQUIRE_MPI_BUILD();
   const fs::path d = scratch("mpi_int");
-  const int runs = 8;  // 48 runs of ~25 ms CPU each: long enough to interrupt mid-way
+  const int runs = kInterruptRuns;
+  const std::size_t total = 6u * runs;
   const std::string ref = reference_summary(d, runs);
   const fs::path out = d / "out";
   CliProcess p(plus(mpirun(2), plus(campaign_args(runs), {"--jobs", "1", "--out", out.string()})), d / "log_int",
@@ -162,7 +170,7 @@ TEST(CampaignMpi, SigintToMpirunKeepsFinishedRunsNoSummaryAndResumeOnThreeRanksM
   EXPECT_FALSE(fs::exists(out / "summary.json"));
   const std::size_t kept = metrics_files(out).size();
   EXPECT_GE(kept, 2u);
-  EXPECT_LT(kept, 48u) << "the campaign was not interrupted mid-way";
+  EXPECT_LT(kept, total) << "the campaign was not interrupted mid-way";
   // Resumed on a different number of ranks.
   const auto r2 = run_raw(plus(mpirun(3), plus(campaign_args(runs), {"--jobs", "1", "--resume", "--out", out.string()})),
                           d / "log_resume");
@@ -261,7 +269,8 @@ TEST(CampaignShards, MergeOfMissingDuplicatedForeignOrUnfinishedShardExitsTwoNam
 
 TEST(CampaignResume, AfterSigkillAndAfterSigintTheResumedSummaryIsByteIdentical) {
   const fs::path d = scratch("resume");
-  const int runs = 8;  // 48 runs of ~25 ms CPU each
+  const int runs = kInterruptRuns;
+  const std::size_t total = 6u * runs;
   const std::string ref = reference_summary(d, runs);
   for (const int sig : {SIGKILL, SIGINT}) {
     const fs::path out = d / fmt::format("out{}", sig);
@@ -275,7 +284,7 @@ TEST(CampaignResume, AfterSigkillAndAfterSigintTheResumedSummaryIsByteIdentical)
     }
     ASSERT_FALSE(fs::exists(out / "summary.json"));
     const std::size_t kept = metrics_files(out).size();
-    ASSERT_LT(kept, 48u) << "the campaign was not interrupted mid-way";
+    ASSERT_LT(kept, total) << "the campaign was not interrupted mid-way";
     // A run that a killed process left with only temporaries: planted in the first
     // unfinished run's directory (a half-written metrics.json and a trace.csv).
     const auto plan = tv::plan_campaign([&] {
@@ -304,7 +313,7 @@ TEST(CampaignResume, AfterSigkillAndAfterSigintTheResumedSummaryIsByteIdentical)
       const std::string text = slurp(e.path());
       flown += static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
     }
-    EXPECT_EQ(flown, 48 - kept) << "signal " << sig;
+    EXPECT_EQ(flown, total - kept) << "signal " << sig;
     EXPECT_EQ(slurp(out / "summary.json"), ref) << "signal " << sig;
     expect_same_runs(d / "plain", out);
     EXPECT_TRUE(fs::exists(victim / "metrics.json"));
