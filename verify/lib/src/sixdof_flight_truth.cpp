@@ -101,7 +101,7 @@ Eigen::Matrix3d SixDofFlightTruth::believed_inertia() const noexcept { return v_
 
 bool SixDofFlightTruth::cutoff() const noexcept {
   // SixDofTruth::cutoff() on the state now
-  return now_.v.norm() >= tr_.cutoff_speed() || now_.mass <= tr_.forces().dry_mass_kg;
+  return now_.v.norm() >= tr_.cutoff_speed() || depleted_ || now_.mass <= tr_.forces().dry_mass_kg;
 }
 
 AirState SixDofFlightTruth::advance_translation(const TranslationInputs& in, double h) noexcept {
@@ -126,12 +126,12 @@ AirState SixDofFlightTruth::advance_translation(const TranslationInputs& in, dou
       k1_ = translation_rate(f, tr_.state(), t_, in, &a);
     }
     stage_in_[0] = in;
-    // what stage 1 needs to take the step's mean throttle instead of this one (finish_step)
-    const bool burning = tr_.state().mass > f.dry_mass_kg;
+    // what stage 1 needs to take the step's mean throttle instead of this one (finish_step);
+    // the throttles are zero once the propellant is gone (step())
     k1_throttle_ = 0.0;
     for (double k : in.throttle) k1_throttle_ += k;
-    thrust_per_throttle_ = burning ? in.thrust_scale * (f.thrust_vac_n - a.pressure_pa * f.exit_area_m2) : 0.0;
-    mass_flow_per_throttle_ = burning ? f.thrust_vac_n / (f.isp_vac_s * kStandardGravity) : 0.0;
+    thrust_per_throttle_ = in.thrust_scale * (f.thrust_vac_n - a.pressure_pa * f.exit_area_m2);
+    mass_flow_per_throttle_ = f.thrust_vac_n / (f.isp_vac_s * kStandardGravity);
     throttle_sum_.fill(0.0);
   } else if (!air_valid_) {
     a = air_at(tr_.forces(), now_, in);
@@ -180,14 +180,30 @@ void SixDofFlightTruth::finish_step(const TranslationInputs& in, double h) noexc
   const TranslationState& s0 = tr_.state();
   now_.r = s0.r + s * s0.v + (0.5 * s * s) * k1_.v_dot;
   now_.v = s0.v + s * k1_.v_dot;
-  now_.mass = s0.mass + s * k1_.m_dot;
+  // the mass exactly: what the rigid-body steps so far burned at their own throttles (the
+  // translation step's end takes the same sum through the mean throttle)
+  now_.mass = s0.mass - h * mass_flow_per_throttle_ * burned_throttle();
+}
+
+double SixDofFlightTruth::burned_throttle() const noexcept {
+  double sum = 0.0;
+  for (double k : throttle_sum_) sum += k;
+  return sum;
 }
 
 Eigen::Vector3d SixDofFlightTruth::step(double h, double throttle, const EffectorVector& position) noexcept {
   // forces and torques at the step's start, held over it
-  const TranslationInputs in = inputs(throttle, position);
+  TranslationInputs in = inputs(throttle, position);
   const double tau0 = (tr_.gross_mass() - now_.mass) / mdot_full_;
-  const bool depleted = now_.mass <= tr_.forces().dry_mass_kg;
+  // the propellant limit (docs/design.md §16, "Depletion"): the step in which the engines run
+  // dry burns exactly the rest (phi < 1) and ends the flight (cutoff())
+  double phi = 0.0;
+  if (depleted_) {
+    in.throttle.fill(0.0);
+  } else {
+    phi = limit_to_propellant(tr_.forces(), now_.mass, h, in.throttle);
+    depleted_ = phi < 1.0;
+  }
   const AirState a = advance_translation(in, h);
   air_valid_ = false;
   wind_valid_ = false;
@@ -204,7 +220,7 @@ Eigen::Vector3d SixDofFlightTruth::step(double h, double throttle, const Effecto
 
   // effector torque at the integrated qbar and thrust (per quadrant, at this throttle)
   const ForceModel& f = tr_.forces();
-  const double quadrant_thrust = depleted ? 0.0 : throttle * (f.thrust_vac_n - a.pressure_pa * f.exit_area_m2);
+  const double quadrant_thrust = phi * throttle * (f.thrust_vac_n - a.pressure_pa * f.exit_area_m2);
   const EffectivenessMatrix B_true = effectiveness(v_, a.qbar_pa, quadrant_thrust, draw_.effectiveness_scale);
   const Eigen::Vector3d achieved = B_true.lazyProduct(position);  // 3 x 12: inline, not Eigen's gemv kernel
   const double thrust = a.thrust_n;

@@ -29,6 +29,7 @@ void SixDofTruth::reset() {
   s_.v = Eigen::Vector3d(0.0, 0.0, f_.earth.omega).cross(s_.r);
   s_.mass = gross_;
   air_ = AirState{};
+  depleted_ = false;
 }
 
 void SixDofTruth::step(const Eigen::Quaterniond& q, const std::array<double, 4>& throttle, const Eigen::Vector3d& wind,
@@ -37,6 +38,12 @@ void SixDofTruth::step(const Eigen::Quaterniond& q, const std::array<double, 4>&
   in.C_IB = body_to_eci(q);
   in.throttle = throttle;
   in.wind = wind;
+  step(in, t, h);
+}
+
+void SixDofTruth::step(TranslationInputs in, double t, double h) noexcept {
+  if (depleted_) in.throttle.fill(0.0);
+  else if (limit_to_propellant(f_, s_.mass, h, in.throttle) < 1.0) depleted_ = true;
   rk4_step(s_, f_, in, t, h, &air_);
 }
 
@@ -105,7 +112,7 @@ GuidanceOnlyResult guidance_only_flight(const Vehicle& veh, const SixDofVehicle&
     in.C_IB = tr.body_to_eci(q);
     in.throttle = {k_thr, k_thr, k_thr, k_thr};
     in.thrust_scale = o.thrust_scale;
-    rk4_step(tr.state(), tr.forces(), in, t, o.dt);
+    tr.step(in, t, o.dt);
     if (t >= next_sample - 1e-9) {
       tr.update_air(q, still, t + o.dt);
       res.samples.push_back(sample(tr, t + o.dt, r0));

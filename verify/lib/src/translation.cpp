@@ -54,15 +54,28 @@ Eigen::Vector3d earth_relative_velocity(const TranslationState& s, const EarthMo
   return s.v - Eigen::Vector3d(0.0, 0.0, e.omega).cross(s.r);
 }
 
-void set_thrust(const ForceModel& f, const TranslationState& s, const TranslationInputs& in, AirState& a) noexcept {
-  a.thrust_n = 0.0;
-  a.mass_flow_kg_s = 0.0;
-  if (s.mass > f.dry_mass_kg) {  // burning
-    double k_sum = 0.0;
-    for (double k : in.throttle) k_sum += k;
-    a.thrust_n = in.thrust_scale * k_sum * (f.thrust_vac_n - a.pressure_pa * f.exit_area_m2);
-    a.mass_flow_kg_s = k_sum * f.thrust_vac_n / (f.isp_vac_s * kStandardGravity);
+void set_thrust(const ForceModel& f, const TranslationState& /*s*/, const TranslationInputs& in, AirState& a) noexcept {
+  double k_sum = 0.0;
+  for (double k : in.throttle) k_sum += k;
+  a.thrust_n = in.thrust_scale * k_sum * (f.thrust_vac_n - a.pressure_pa * f.exit_area_m2);
+  a.mass_flow_kg_s = k_sum * f.thrust_vac_n / (f.isp_vac_s * kStandardGravity);
+}
+
+double limit_to_propellant(const ForceModel& f, double mass, double h, std::array<double, 4>& throttle) noexcept {
+  const double left = mass - f.dry_mass_kg;
+  double k_sum = 0.0;
+  for (double k : throttle) k_sum += k;
+  const double burn = h * k_sum * f.thrust_vac_n / (f.isp_vac_s * kStandardGravity);  // set_thrust's mass flow
+  double phi = 1.0;
+  if (!(left > 0.0)) {
+    phi = 0.0;
+  } else if (burn > left) {
+    phi = left / burn;
+  } else {
+    return 1.0;
   }
+  for (double& k : throttle) k *= phi;
+  return phi;
 }
 
 namespace {

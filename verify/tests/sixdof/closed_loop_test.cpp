@@ -77,13 +77,14 @@ struct Outcome {
   double cutoff_s = 0, mass_kg = 0, speed_m_s = 0;
   bool depleted = false;
 };
-Outcome fly_draw(const DispersionDraw& d) {
-  Scenario s = find_scenario(catalog(), "S01");
+Outcome fly_draw(const DispersionDraw& d, const char* id = "S01",
+                 int translation_steps = SixDofFlightTruth::kDefaultTranslationSteps) {
+  Scenario s = find_scenario(catalog(), id);
   s.truth = TruthKind::SixDof;
   RunOptions o;
   o.record_history = false;
   const WindField wind(s.winds, vehicle().max_q_time_s);
-  SixDofFlightTruth truth(vehicle(), *vehicle().six_dof, d, wind, initial_body_state(s, d));
+  SixDofFlightTruth truth(vehicle(), *vehicle().six_dof, d, wind, initial_body_state(s, d), translation_steps);
   const auto controller = make_controller(ControllerKind::ThetaD, {}, kControlPeriodS);
   Flight f(s, vehicle(), d, truth, *controller, o);
   while (f.running()) {
@@ -91,7 +92,8 @@ Outcome fly_draw(const DispersionDraw& d) {
     f.integrate_period();
   }
   const TranslationState& x = truth.translation_now();  // at the cutoff, between translation steps or not
-  return {truth.time(), x.mass, x.v.norm(), x.mass <= truth.translation().forces().dry_mass_kg};
+  // cut off below the target speed: by depletion (the truth's own test, record_cutoff)
+  return {truth.time(), x.mass, x.v.norm(), truth.cutoff() && x.v.norm() < truth.translation().cutoff_speed()};
 }
 
 // The draws of DispersionDraw that only the 6-DOF truth reads (dispersed(), docs/design.md §16)
@@ -131,6 +133,28 @@ TEST(SixDofDispersions, MassThrustAndIspMoveTheCutoffTheExpectedWay) {
   EXPECT_LT(left(h, 1.005), left(nom, 1.0));
   EXPECT_LT(left(w, 1.0), left(nom, 1.0));
   EXPECT_GT(left(i, 1.0), left(nom, 1.0));
+}
+
+// Depletion (docs/design.md §16, "Depletion"): S05's PPO at 105 s burns to depletion before the
+// target speed. The rigid-body step in which the engines run dry burns exactly the propellant
+// left (limit_to_propellant) and ends the flight, so the mass at cutoff is the dry mass up to
+// rounding, whatever the translation's step (N rigid-body steps, between its nodes the exact
+// mass m0 - h mdot sum(throttles)). Rounding: the remaining propellant m - m_dry, its ratio to the
+// step's burn and the burn again (3 roundings), the node's or the RK4 stage sum's subtraction
+// from m0 (RK4: 6 equal terms summed, 5 roundings, and the update) -- each at most eps/2 of a
+// quantity <= m0 (the lift-off mass); k = 16 covers them twice over. Before this limit the step
+// that crossed the dry mass burned all of it: 0.45-2.1 kg of propellant that did not exist.
+TEST(SixDofClosedLoop, DepletionBurnsExactlyThePropellantLeft) {
+  const SixDofVehicle& v = *vehicle().six_dof;
+  const double dry = v.gross_mass_kg - v.propellant_kg;
+  for (const int n : {1, 2, SixDofFlightTruth::kDefaultTranslationSteps}) {
+    const Outcome o = fly_draw(DispersionDraw{}, "S05", n);
+    std::printf("  S05, N = %d: cutoff %.3f s, mass %.9f kg (dry %.9f), inertial speed %.2f m/s\n", n, o.cutoff_s,
+                o.mass_kg, dry, o.speed_m_s);
+    EXPECT_TRUE(o.depleted) << "N = " << n;
+    EXPECT_LT(o.speed_m_s, v.cutoff_inertial_velocity_m_s) << "N = " << n;
+    EXPECT_NEAR(o.mass_kg, dry, thetad::test::tol::bound(16.0, v.gross_mass_kg)) << "N = " << n;
+  }
 }
 
 // dispersed(): what each draw does to the vehicle data, exactly (one multiplication each).
@@ -193,12 +217,11 @@ TEST(SixDofDispersions, DensityAndForceCoefficientScalesActOnQbarAndForces) {
   auto rate = [&](const DispersionDraw& d, AirState& a) {
     SixDofVehicle x = dispersed(v, d);
     x.forces.earth = EarthModel::none();
-    x.forces.dry_mass_kg = 2.0 * x.gross_mass_kg;  // no thrust
     TranslationState s;
     s.r = Eigen::Vector3d(x.forces.earth.radius_m + 12e3, 0.0, 0.0);
     s.v = Eigen::Vector3d(400.0, 15.0, 30.0);  // Earth not turning: this is the airspeed
     s.mass = x.gross_mass_kg;
-    return translation_rate(x.forces, s, 0.0, TranslationInputs{}, &a);
+    return translation_rate(x.forces, s, 0.0, TranslationInputs{}, &a);  // zero throttles: no thrust
   };
   AirState a0, a1, a2;
   const TranslationRate r0 = rate(DispersionDraw{}, a0);

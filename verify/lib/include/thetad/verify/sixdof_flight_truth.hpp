@@ -21,11 +21,14 @@
 // control periods) with the attitude and the wind sampled at RK4's stage times t0, t0 + H/2 and t0
 // + H (rk4_step_sampled) rather than held, and the engine throttles -- held per rigid-body step,
 // with steps such as a power-pack-out -- replaced by their mean over the translation step, so that
-// the propellant burned is exactly the rigid-body steps' sum. Between its steps the state at t0 + s
-// is the second-order Taylor expansion from t0 with stage 1's rate (r0 + s v0 + s^2 a0 / 2, v0 + s
-// a0, m0 + s m'0), from which each rigid-body step's air data, thrust and mass flow are evaluated
-// at its own attitude and throttle (air_at). N = 1 is the single-rate coupling: one translation RK4
-// step per rigid-body step, its inputs held.
+// the propellant burned is exactly the rigid-body steps' sum. Between its steps the position and
+// velocity at t0 + s are the second-order Taylor expansion from t0 with stage 1's rate (r0 + s v0 +
+// s^2 a0 / 2, v0 + s a0) and the mass is exact (m0 less what the rigid-body steps so far burned at
+// their throttles); each rigid-body step's air data, thrust and mass flow are evaluated there at its
+// own attitude and throttle (air_at). N = 1 is the single-rate coupling: one translation RK4 step
+// per rigid-body step, its inputs held. Each rigid-body step's throttles are limited to the
+// propellant left (limit_to_propellant, docs/design.md §16 "Depletion"): the step in which it runs
+// out burns exactly the rest, and the flight ends (cutoff()).
 #pragma once
 
 #include "thetad/verify/flight_environment.hpp"
@@ -90,6 +93,8 @@ class SixDofFlightTruth final : public TruthModel {
   /// After the rigid body's step: the translation step completed every N-th step (stage 4's
   /// inputs at the new attitude), else the state now from the Taylor expansion.
   void finish_step(const TranslationInputs& in, double h) noexcept;
+  /// The throttles summed over the quadrants and the translation step's rigid-body steps so far.
+  [[nodiscard]] double burned_throttle() const noexcept;
 
   const Vehicle& v_;
   const DispersionDraw& draw_;
@@ -104,6 +109,7 @@ class SixDofFlightTruth final : public TruthModel {
   double k1_throttle_ = 0.0;                     ///< throttle sum stage 1 was evaluated with ...
   double thrust_per_throttle_ = 0.0;             ///< ... its thrust and mass flow per unit of it
   double mass_flow_per_throttle_ = 0.0;
+  bool depleted_ = false;  ///< a step burned the last of the propellant (cutoff)
   RigidBodyState body_;
   double t_ = 0.0, mdot_full_ = 1.0;
   double nominal_thrust_vac_n_ = 0.0;  ///< per quadrant, undispersed: what the flight computer knows

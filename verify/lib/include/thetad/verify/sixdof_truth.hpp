@@ -32,6 +32,10 @@ class SixDofTruth {
   /// at the step's start (what held the forces); call update_air() for the new state.
   void step(const Eigen::Quaterniond& q_body_launch, const std::array<double, 4>& throttle,
             const Eigen::Vector3d& wind, double t, double h) noexcept;
+  /// The same with the inputs given (attitude as C_IB, throttles, thrust dispersion, wind).
+  /// Both limit the throttles to the propellant left (limit_to_propellant): the step in which
+  /// it runs out burns exactly the rest and sets propellant_depleted().
+  void step(TranslationInputs in, double t, double h) noexcept;
   /// Air data at the current state and time with attitude q (no integration).
   void update_air(const Eigen::Quaterniond& q_body_launch, const Eigen::Vector3d& wind, double t) noexcept;
 
@@ -44,7 +48,7 @@ class SixDofTruth {
   [[nodiscard]] double tau() const noexcept { return (gross_ - s_.mass) / mdot_full_; }
   [[nodiscard]] double inertial_speed() const noexcept { return s_.v.norm(); }
   [[nodiscard]] double relative_speed() const noexcept { return earth_relative_velocity(s_, f_.earth).norm(); }
-  [[nodiscard]] bool propellant_depleted() const noexcept { return s_.mass <= f_.dry_mass_kg; }
+  [[nodiscard]] bool propellant_depleted() const noexcept { return depleted_ || s_.mass <= f_.dry_mass_kg; }
   [[nodiscard]] bool cutoff() const noexcept { return inertial_speed() >= v_cutoff_ || propellant_depleted(); }
   /// Body-to-ECI rotation for attitude q (body to launch frame).
   [[nodiscard]] Eigen::Matrix3d body_to_eci(const Eigen::Quaterniond& q) const noexcept {
@@ -61,6 +65,7 @@ class SixDofTruth {
   double gross_ = 0, mdot_full_ = 1, v_cutoff_ = 0;
   TranslationState s_;
   AirState air_;
+  bool depleted_ = false;  ///< a step burned the last of the propellant
 };
 
 /// One sample of guidance_only_flight().

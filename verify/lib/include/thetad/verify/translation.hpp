@@ -75,7 +75,7 @@ struct ForceModel {
   double thrust_vac_n = 0;     ///< per quadrant at throttle 1
   double exit_area_m2 = 0;     ///< per quadrant, A_e = (T_vac - T_sl) / p0
   double isp_vac_s = 1;        ///< vacuum specific impulse
-  double dry_mass_kg = 0;      ///< no thrust, no mass flow at or below it (propellant gone)
+  double dry_mass_kg = 0;      ///< the mass with the propellant gone (limit_to_propellant)
   double reference_area_m2 = 0;
   Table aero;                  ///< vs Mach: columns kCA, kCNalpha, kCYbeta (per rad)
   bool atmosphere = true;      ///< false: vacuum (no pressure, no aerodynamic force)
@@ -123,7 +123,8 @@ struct TranslationRate {
 /// the thrust. `mach_at`: the Mach table's segment, in: a hint, out: this Mach's. noexcept.
 [[nodiscard]] Eigen::Vector3d aero_force_body(const ForceModel& f, const AirState& a, Table::Point& mach_at) noexcept;
 /// One classical RK4 step of length h, inputs held; `air` (if non-null) = air data at the
-/// step's start.
+/// step's start. The mass flow follows the throttles (set_thrust): keep them within the
+/// propellant left with limit_to_propellant() first.
 void rk4_step(TranslationState& s, const ForceModel& f, const TranslationInputs& in, double t, double h,
               AirState* air = nullptr) noexcept;
 
@@ -131,9 +132,17 @@ void rk4_step(TranslationState& s, const ForceModel& f, const TranslationInputs&
 /// same values translation_rate() writes to `air`. noexcept, allocation-free.
 [[nodiscard]] AirState air_at(const ForceModel& f, const TranslationState& s, const TranslationInputs& in) noexcept;
 /// Sets a.thrust_n and a.mass_flow_kg_s at (state, inputs) from a.pressure_pa, as air_at()
-/// does (zero at or below the dry mass): the part of the air data that depends on the
-/// throttles. noexcept.
+/// does: the part of the air data that depends on the throttles. The throttles alone decide
+/// (the mass is not tested: an RK4 stage's predicted state at a step's end may sit a rounding
+/// below the dry mass when the step burns exactly the rest). noexcept.
 void set_thrust(const ForceModel& f, const TranslationState& s, const TranslationInputs& in, AirState& a) noexcept;
+/// The propellant limit of one step of length h (docs/design.md §16, "Depletion"): scales the
+/// throttles by phi = min(1, (mass - m_dry) / (h mdot)), mdot the mass flow at them, so that
+/// the step burns at most the propellant left (phi = 0 at or below the dry mass). Engines that
+/// burn out inside the step are flown at phi times their throttle over the whole step: the
+/// propellant used is exactly the rest and the impulse that of the remaining burn; only its
+/// placement within the step (second order in h on the position) is not resolved. Returns phi.
+double limit_to_propellant(const ForceModel& f, double mass, double h, std::array<double, 4>& throttle) noexcept;
 /// translation_rate(f, s, t, in) from the air data `air` = air_at(f, s, in) already evaluated
 /// (the same value, without evaluating the air data again). noexcept, allocation-free.
 [[nodiscard]] TranslationRate translation_rate(const ForceModel& f, const TranslationState& s,
