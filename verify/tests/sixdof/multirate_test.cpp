@@ -35,11 +35,12 @@ struct Track {
   TranslationState at_t;  ///< the translation at t_cmp (before any cutoff)
 };
 
-Track fly(const char* id, int translation_steps, double t_cmp) {
+Track fly(const char* id, int translation_steps, double t_cmp, double sim_rate_hz = 200.0) {
   Scenario s = find_scenario(catalog(), id);
   s.truth = TruthKind::SixDof;
   RunOptions o;
   o.record_history = false;
+  o.sim_rate_hz = sim_rate_hz;
   const DispersionDraw d = draw_dispersions(s.dispersions, o.seed);
   const WindField wind(s.winds, vehicle().max_q_time_s);
   SixDofFlightTruth truth(vehicle(), *vehicle().six_dof, d, wind, initial_body_state(s, d), translation_steps);
@@ -90,9 +91,9 @@ Gap gap(const Track& a, const Track& b) {
 // S01 (nominal), S05 (power-pack-out at 105 s: the burn lengthens) and S29 (a 25 m/s gust at
 // max-q: the fastest change of the air data in the catalog), each flown with N = 1, 2, 4, 8
 // and compared 10-15 s before cutoff (the cutoff state itself is quantised by the 20 ms
-// control period) with N = 2, the finest stage-sampled coupling, as the reference (that its
-// 10 ms translation step is near the converged coupling: TheTenMillisecondReference... below,
-// open loop, as Flight's rigid-body step is fixed at 5 ms).
+// control period) with N = 2, the finest stage-sampled coupling at h = 5 ms, as the reference
+// (that its 10 ms translation step is near the converged coupling: TheTenMillisecondReference...
+// below, open loop; the rigid-body step's own error: TheRigidBodyStep... below).
 TEST(SixDofMultiRate, StageSampledTranslationConvergesOnTheSingleRateFlight) {
   for (const char* id : {"S01", "S05", "S29"}) {
     const double t_cmp = std::string(id) == "S05" ? 260.0 : 190.0;
@@ -140,11 +141,11 @@ TEST(SixDofMultiRate, StageSampledTranslationConvergesOnTheSingleRateFlight) {
 
 namespace {
 
-// The finer reference the closed-loop comparison above cannot fly: Flight steps the rigid body
-// at a fixed h = 5 ms (a quarter of the control period), so N = 2 (H = 10 ms) is the finest
-// stage-sampled coupling it offers. The truth's own step(h, ...) takes any h, so open loop --
-// effectors at zero, full throttle, no controller -- the same truth can be flown with
-// h = 2.5 ms, where N = 2, 4, 16 are H = 5, 10 and 40 ms: the translation steps of the
+// A finer reference for the translation step alone: at Flight's default h = 5 ms, N = 2 (H =
+// 10 ms) is the finest stage-sampled coupling, and a finer rigid-body step (sim_rate_hz, the
+// closed-loop test below) moves the flight by its own first-order error, which dominates. Open
+// loop -- effectors at zero, full throttle, no controller -- the same truth flown with h = 2.5 ms,
+// where N = 2, 4, 16 are H = 5, 10 and 40 ms, isolates the translation step: the steps of the
 // closed-loop reference (10 ms) and default (40 ms), and one finer. 15 s from S01's lift-off
 // state (low qbar: the uncontrolled, statically unstable vehicle stays near its attitude).
 TranslationState open_loop(int translation_steps, double h, double t_end) {
@@ -176,4 +177,40 @@ TEST(SixDofMultiRate, TheTenMillisecondReferenceAgreesWithAFinerOneOpenLoop) {
   // (10 ms) is then closer to the converged coupling than to the default's by that factor.
   EXPECT_LE(r10, 3.0 / 7.0 * r40);
   EXPECT_LE(v10, 3.0 / 7.0 * v40);
+}
+
+// The rigid-body step, closed loop (RunOptions::sim_rate_hz): S01, S29 and S05 flown at 200 (the
+// default, h = 5 ms), 400, 800 and 1600 Hz, the translation step H = 10 ms throughout (N = rate /
+// 100), compared 10 ms into the control period at 190 s (S05: 260 s) -- not on a period's
+// boundary, where the accumulated time's rounding can pick the neighbouring period. The torques,
+// the engine throttles (whose ramp after 150 s is sampled per step) and the effector positions
+// are held over each rigid-body step, so the flight converges at first order in h: errors C h
+// make the three coarse solutions' successive gaps halve, p = log2(|x200 - x400| / |x400 - x800|)
+// = 1 + O(h). Asserted to 1 +- 0.2: a step-independent error (p -> 0, what a sampling or
+// bookkeeping defect gives) or a second-order one (p = 2) falls far outside. Measured: p = 1.00
+// to 1.03. What that error is at the default step, from the first-order Richardson estimate
+// e(5 ms) = 8/7 |x200 - x1600|: S01 1.3 m and 0.04 m/s at 190 s, S05 17 m at 260 s; in what the
+// campaign judges, the largest Euler error and q̄|α|, at most 0.24 % (S29: 0.0039 deg of 1.65
+// deg) -- asserted below 1 %, as for the translation step above.
+TEST(SixDofMultiRate, TheRigidBodyStepConvergesAtFirstOrderClosedLoop) {
+  for (const char* id : {"S01", "S29", "S05"}) {
+    const double t_cmp = std::string(id) == "S05" ? 260.01 : 190.01;
+    std::vector<Track> t;
+    for (const int rate : {200, 400, 800, 1600}) t.push_back(fly(id, rate / 100, t_cmp, rate));
+    const double d1 = (t[0].at_t.r - t[1].at_t.r).norm(), d2 = (t[1].at_t.r - t[2].at_t.r).norm();
+    const double u1 = (t[0].at_t.v - t[1].at_t.v).norm(), u2 = (t[1].at_t.v - t[2].at_t.v).norm();
+    const double p_r = std::log2(d1 / d2), p_v = std::log2(u1 / u2);
+    const Gap e = gap(t[0], t[3]);
+    const double e_err = 8.0 / 7.0 * std::abs(t[0].max_err_deg - t[3].max_err_deg);
+    const double e_qa = 8.0 / 7.0 * std::abs(t[0].max_qbar_alpha - t[3].max_qbar_alpha);
+    std::printf("  %s: observed order %.3f (position), %.3f (velocity); error at h = 5 ms: %.3g m, %.3g m/s, max error "
+                "%.3g deg of %.4f, max qbar*alpha %.3g of %.0f Pa deg\n",
+                id, p_r, p_v, 8.0 / 7.0 * e.r_m, 8.0 / 7.0 * e.v_m_s, e_err, t[0].max_err_deg, e_qa, t[0].max_qbar_alpha);
+    EXPECT_NEAR(p_r, 1.0, 0.2) << id;
+    EXPECT_NEAR(p_v, 1.0, 0.2) << id;
+    EXPECT_LE(e_err, 0.01 * t[0].max_err_deg) << id;
+    EXPECT_LE(e_qa, 0.01 * t[0].max_qbar_alpha) << id;
+    // the same control period (the times differ by the rounding of their sums of h)
+    for (const Track& x : t) EXPECT_LE(std::abs(x.cutoff_s - t[0].cutoff_s), 0.5 * kControlPeriodS) << id;
+  }
 }
