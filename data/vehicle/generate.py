@@ -83,7 +83,7 @@ def integrate():
     t, tau, v, h, x, gamma = 0.0, 0.0, 0.1, 0.0, 0.0, math.radians(90.0)
     rows = []
     next_out = 0.0
-    while tau <= TAU_MECO + 1e-9:
+    while True:
         rho, p, a = atmosphere(h)
         mach = v / a
         qbar = 0.5 * rho * v * v
@@ -91,18 +91,25 @@ def integrate():
         thr_full = T_VAC - (T_VAC - T_SL) * p / P0
         k = throttle(t)
         thrust = k * thr_full
-        if tau >= next_out - 1e-9:
+        at_meco = tau >= TAU_MECO - 1e-9
+        if tau >= next_out - 1e-9 or at_meco:
             rows.append(dict(tau=tau, t=t, h=h, v=v, mach=mach, qbar=qbar,
                              thrust_full=thr_full, mass=m, gamma=math.degrees(gamma)))
             next_out += 2.5
+        if at_meco:
+            break
+        # Fixed steps of dt, except the last: a partial step that ends exactly at tau_MECO, so
+        # the table's last row is the cutoff row (tau advances k per second, so the step's tau
+        # is steps * dt * k and no fixed step lands on 187.5 s after the throttle-down).
+        step = min(dt, (TAU_MECO - tau) / k)
         drag = qbar * S_REF * cd(mach)
         vdot = (thrust - drag) / m - G0 * math.sin(gamma)
         gamma = pitch_program(t)
-        v += dt * vdot
-        h += dt * v * math.sin(gamma)
-        x += dt * v * math.cos(gamma)
-        tau += dt * k
-        t += dt
+        v += step * vdot
+        h += step * v * math.sin(gamma)
+        x += step * v * math.cos(gamma)
+        tau = tau + dt * k if step == dt else TAU_MECO
+        t += step
     return rows
 
 

@@ -4,6 +4,8 @@
 
 #include "toml_strict.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -171,6 +173,22 @@ Table read_table(StrictTable& st, const std::vector<std::string>& expected_colum
   return Table(std::move(x), std::move(data));
 }
 
+// Both truths read the trajectory table clamped at its last row (Table::operator()), so a table
+// that ends before the cutoff would hold its inertia, thrust-line offset (and, for the rotational
+// truth, qbar, Mach, speed) constant over the last stretch of the burn. The last row's tau must
+// reach tau_meco_s to within half a unit of the 6th significant digit data/vehicle/generate.py
+// prints ("%.6g"): 0.0005 s at 187.5 s. Reported at the last row.
+void check_trajectory_reaches_cutoff(const StrictTable& s, const Vehicle& v) {
+  const double last = v.trajectory.x_back();
+  const double half_digit = last > 0.0 ? 0.5 * std::pow(10.0, std::floor(std::log10(last)) - 5.0) : 0.0;
+  if (last >= v.tau_meco_s - half_digit) return;
+  const toml::array& rows = *s.raw().get("rows")->as_array();
+  detail::fail_at(s.file(), rows.back().source(), s.full("rows"),
+                  fmt::format("the last row's tau_s {} ends before [vehicle] tau_meco_s {} by more than its printed "
+                              "rounding ({} s): the table must reach the cutoff",
+                              last, v.tau_meco_s, half_digit));
+}
+
 void parse_vehicle_section(StrictTable& top, const std::string& fname, Vehicle& v) {
   StrictTable s(top.table("vehicle"), fname, "vehicle");
   v.name = s.string("name");
@@ -257,6 +275,7 @@ Vehicle load_vehicle(const std::filesystem::path& file) {
     StrictTable s(top.table("trajectory"), fname, "trajectory");
     v.trajectory = read_table(s, {"tau_s", "t_nominal_s", "altitude_m", "velocity_m_s", "mach", "qbar_pa",
                                   "thrust_full_n", "mass_kg", "ixx", "iyy", "izz", "ixz", "thrust_z_offset_m"});
+    check_trajectory_reaches_cutoff(s, v);
   }
   {
     StrictTable s(top.table("guidance"), fname, "guidance");

@@ -119,7 +119,9 @@ struct Vehicle {
 
 /// Default vehicle file: <data>/vehicle/x33_synthetic.toml.
 [[nodiscard]] std::filesystem::path default_vehicle_file();
-/// Loads and validates a vehicle file; throws InputError (file:line:col).
+/// Loads and validates a vehicle file; throws InputError (file:line:col), among others when
+/// the trajectory table's last tau_s is below tau_meco_s beyond its printed rounding (the
+/// truths would read the table clamped at that row up to cutoff; data/vehicle/README.md).
 [[nodiscard]] Vehicle load_vehicle(const std::filesystem::path& file = default_vehicle_file());
 
 }  // namespace thetad::verify
