@@ -10,7 +10,8 @@ after lift-off). See data/vehicle/README.md for the reasoning per quantity.
 
 The ascent trajectory is a planar point-mass integration (thrust along the
 velocity after a programmed pitch-over, exponential atmosphere, a Mach-dependent
-drag coefficient) at full throttle to 150 s and 75% throttle after it. Tables are
+drag coefficient) at full throttle to 150 s and 75% throttle after it, to cutoff at
+tau = TAU_MECO exactly (the last row; a partial last step lands on it). Tables are
 keyed by the burn progress tau = propellant used / full-throttle mass flow
 (seconds of full-throttle burn), so a power-pack-out (throttle 0.5) stretches the
 same tables in time: the truth model advances tau at the throttle rate.
@@ -99,8 +100,8 @@ def integrate():
         if at_meco:
             break
         # Fixed steps of dt, except the last: a partial step that ends exactly at tau_MECO, so
-        # the table's last row is the cutoff row (tau advances k per second, so the step's tau
-        # is steps * dt * k and no fixed step lands on 187.5 s after the throttle-down).
+        # that the table's last row is the cutoff row (fixed steps advance tau by dt * k and
+        # would step past tau_MECO by up to 0.0075 s at 75 % throttle, with no row there).
         step = min(dt, (TAU_MECO - tau) / k)
         drag = qbar * S_REF * cd(mach)
         vdot = (thrust - drag) / m - G0 * math.sin(gamma)
