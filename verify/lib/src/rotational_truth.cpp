@@ -74,7 +74,7 @@ Eigen::Vector3d RotationalTruth::step(double h, double throttle, const EffectorV
   I_start_ = I_end;
   at_tau_ = at_end;
   tau_ = tau1;
-  t_ += h;
+  t_ = static_cast<double>(++steps_) * h;  // k h, not a running sum (truth_model.hpp)
   air_valid_ = false;
   return achieved;
 }

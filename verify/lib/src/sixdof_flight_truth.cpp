@@ -133,10 +133,19 @@ AirState SixDofFlightTruth::advance_translation(const TranslationInputs& in, dou
     thrust_per_throttle_ = in.thrust_scale * (f.thrust_vac_n - a.pressure_pa * f.exit_area_m2);
     mass_flow_per_throttle_ = f.thrust_vac_n / (f.isp_vac_s * kStandardGravity);
     throttle_sum_.fill(0.0);
+    dk_sum_ = dk_moment_ = 0.0;
   } else if (!air_valid_) {
     a = air_at(tr_.forces(), now_, in);
   }
-  for (std::size_t j = 0; j < 4; ++j) throttle_sum_[j] += in.throttle[j];
+  double k_sum = 0.0;
+  for (std::size_t j = 0; j < 4; ++j) {
+    throttle_sum_[j] += in.throttle[j];
+    k_sum += in.throttle[j];
+  }
+  if (k_sum != k1_throttle_) {  // a throttle step inside the translation step (finish_step)
+    dk_sum_ += k_sum - k1_throttle_;
+    dk_moment_ += (phase_ + 0.5) * (k_sum - k1_throttle_);
+  }
   if (phase_ == n_tr_ / 2) stage_in_[1] = in;
   return a;
 }
@@ -180,6 +189,16 @@ void SixDofFlightTruth::finish_step(const TranslationInputs& in, double h) noexc
   const TranslationState& s0 = tr_.state();
   now_.r = s0.r + s * s0.v + (0.5 * s * s) * k1_.v_dot;
   now_.v = s0.v + s * k1_.v_dot;
+  if (dk_sum_ != 0.0 || dk_moment_ != 0.0) {
+    // Stage 1's rate carries the thrust of the step's first throttles; each later rigid-body
+    // step j whose throttle sum differs by dK_j adds c dK_j over [j h, (j + 1) h], c = the
+    // thrust per unit throttle along body x at t0 over the mass: velocity c h sum dK_j,
+    // position c h sum (s - (j + 1/2) h) dK_j. (A power-pack-out or the depletion step, and
+    // the steps after it, between two translation nodes: the state the flight ends in.)
+    const Eigen::Vector3d c = stage_in_[0].C_IB.col(0) * (thrust_per_throttle_ / s0.mass);
+    now_.v += (h * dk_sum_) * c;
+    now_.r += (h * (s * dk_sum_ - h * dk_moment_)) * c;
+  }
   // the mass exactly: what the rigid-body steps so far burned at their own throttles (the
   // translation step's end takes the same sum through the mean throttle)
   now_.mass = s0.mass - h * mass_flow_per_throttle_ * burned_throttle();
@@ -220,7 +239,7 @@ Eigen::Vector3d SixDofFlightTruth::step(double h, double throttle, const Effecto
 
   // effector torque at the integrated qbar and thrust (per quadrant, at this throttle)
   const ForceModel& f = tr_.forces();
-  const double quadrant_thrust = phi * throttle * (f.thrust_vac_n - a.pressure_pa * f.exit_area_m2);
+  const double quadrant_thrust = phi * throttle * in.thrust_scale * (f.thrust_vac_n - a.pressure_pa * f.exit_area_m2);
   const EffectivenessMatrix B_true = effectiveness(v_, a.qbar_pa, quadrant_thrust, draw_.effectiveness_scale);
   const Eigen::Vector3d achieved = B_true.lazyProduct(position);  // 3 x 12: inline, not Eigen's gemv kernel
   const double thrust = a.thrust_n;
@@ -232,7 +251,7 @@ Eigen::Vector3d SixDofFlightTruth::step(double h, double throttle, const Effecto
   C_IB_ = tr_.body_to_eci(body_.q);
   I_start_ = I_end;
   at_tau_ = at_end;
-  t_ += h;
+  t_ = static_cast<double>(++steps_) * h;  // k h, not a running sum (truth_model.hpp)
   finish_step(in, h);
   return achieved;
 }

@@ -163,19 +163,28 @@ TEST(Flight, OneCycleDelayChangesTheResponseAndStillMeetsTheLevels) {
 
 // The rotational truth's tables are keyed by burn progress: without the throttle-down the
 // burn is 187.5 s; a power-pack-out at t_p (before 150 s) at half thrust ends it at
-// t_p + 2 (187.5 - t_p). (The 6-DOF truth cuts off on speed: closed_loop_test.cpp.)
+// t_p + 2 (187.5 - t_p). (The 6-DOF truth cuts off on speed: closed_loop_test.cpp.) The cutoff
+// is detected at the end of the control period in which tau reaches tau_meco; both ends fall
+// on a period boundary, where the rounding of tau's running sum of throttle x h (about 1e-11 s
+// below the exact value after 37,500 steps) decides between that period and the next: the
+// cutoff time is in [t_end, t_end + one period], t itself k h to one rounding (k = 1 of t).
 TEST(Flight, CutoffTimeFollowsTheBurnProgressOfEachThrustSchedule) {
   Scenario s = find_scenario(catalog(), "S01");
   s.truth = TruthKind::Rotational;
   s.thrust_reduction = false;
   RunOptions o;
   o.record_history = false;
-  EXPECT_NEAR(thetad::test::fly_scenario(s, ControllerKind::ThetaD, o).metrics.cutoff_time_s, 187.5, 0.02);
+  auto expect_cutoff = [&](const Scenario& sc, double t_end) {
+    const double t = thetad::test::fly_scenario(sc, ControllerKind::ThetaD, o).metrics.cutoff_time_s;
+    const double slack = thetad::test::tol::bound(1.0, t_end + kControlPeriodS);
+    EXPECT_GE(t, t_end - slack) << sc.id;
+    EXPECT_LE(t, t_end + kControlPeriodS + slack) << sc.id;
+  };
+  expect_cutoff(s, 187.5);
   Scenario ppo30 = find_scenario(catalog(), "S02");
   ppo30.truth = TruthKind::Rotational;
   ASSERT_DOUBLE_EQ(ppo30.power_pack_out->time_s, 30.0);
-  EXPECT_NEAR(thetad::test::fly_scenario(ppo30, ControllerKind::ThetaD, o).metrics.cutoff_time_s,
-              30.0 + 2 * (187.5 - 30.0), 0.02);
+  expect_cutoff(ppo30, 30.0 + 2 * (187.5 - 30.0));
 }
 
 TEST(Flight, DispersionSeedsDrawDifferentInitialAttitudes) {

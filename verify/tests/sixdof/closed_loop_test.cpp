@@ -157,6 +157,50 @@ TEST(SixDofClosedLoop, DepletionBurnsExactlyThePropellantLeft) {
   }
 }
 
+// The depletion between two translation nodes (N = 8: a 40 ms translation step, the flight
+// checked for cutoff every 20 ms). A power-pack-out at 105.02 s instead of S05's 105 s moves
+// the depletion by half a translation step, so the flight ends in the middle of one, in the
+// Taylor state from the node (sixdof_flight_truth.hpp) -- whose stage-1 rate carries the thrust
+// of the step's first throttles, also for the steps after the engines ran dry unless the
+// throttle change is added. Against N = 2, which ends on a node of its own (10 ms steps): the
+// expansion is second order in s <= H = 40 ms, |dv| <= H^2/2 |da/dt| with da/dt <= |a| (|omega| +
+// mdot/m) ~ 40 m/s^2 x (0.1 rad/s + 0.015/s) ~ 5 m/s^3: 4e-3 m/s, bound 0.01 m/s. Without the
+// throttle correction the N = 8 flight ends 0.36 m/s too fast (measured); with it 1e-4 m/s.
+TEST(SixDofClosedLoop, DepletionBetweenTranslationNodesEndsOnTheBurnedImpulse) {
+  const SixDofVehicle& v = *vehicle().six_dof;
+  const double dry = v.gross_mass_kg - v.propellant_kg;
+  struct End {
+    double t, speed, mass;
+  };
+  auto fly_ppo = [&](int n) {
+    Scenario s = find_scenario(catalog(), "S05");
+    s.truth = TruthKind::SixDof;
+    s.power_pack_out->time_s = 105.02;
+    RunOptions o;
+    o.record_history = false;
+    const DispersionDraw d{};
+    const WindField wind(s.winds, vehicle().max_q_time_s);
+    SixDofFlightTruth truth(vehicle(), *vehicle().six_dof, d, wind, initial_body_state(s, d), n);
+    const auto controller = make_controller(ControllerKind::ThetaD, {}, kControlPeriodS);
+    Flight f(s, vehicle(), d, truth, *controller, o);
+    while (f.running()) {
+      if (f.control_cycle().diverged) break;
+      f.integrate_period();
+    }
+    return End{truth.time(), truth.translation_now().v.norm(), truth.translation_now().mass};
+  };
+  const End e2 = fly_ppo(2), e8 = fly_ppo(8);
+  const double h8 = SixDofFlightTruth::kDefaultTranslationSteps * 0.005;  // N h: the default 40 ms translation step
+  const double phase = std::fmod(e8.t / h8, 1.0);
+  std::printf("  S05, PPO at 105.02 s: cutoff %.3f s (%.2f of a 40 ms step), speed N=2 %.5f, N=8 %.5f m/s\n", e8.t,
+              phase, e2.speed, e8.speed);
+  ASSERT_NEAR(phase, 0.5, 0.01) << "the case must end between two 40 ms nodes";
+  EXPECT_EQ(e2.t, e8.t);
+  EXPECT_NEAR(e8.speed, e2.speed, 0.01);
+  EXPECT_NEAR(e8.mass, dry, thetad::test::tol::bound(16.0, v.gross_mass_kg));
+  EXPECT_LT(e8.speed, v.cutoff_inertial_velocity_m_s);
+}
+
 // dispersed(): what each draw does to the vehicle data, exactly (one multiplication each).
 TEST(SixDofDispersions, DispersedVehicleScalesTheStatedQuantities) {
   const SixDofVehicle& v = *vehicle().six_dof;

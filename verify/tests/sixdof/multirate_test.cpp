@@ -181,17 +181,20 @@ TEST(SixDofMultiRate, TheTenMillisecondReferenceAgreesWithAFinerOneOpenLoop) {
 
 // The rigid-body step, closed loop (RunOptions::sim_rate_hz): S01, S29 and S05 flown at 200 (the
 // default, h = 5 ms), 400, 800 and 1600 Hz, the translation step H = 10 ms throughout (N = rate /
-// 100), compared 10 ms into the control period at 190 s (S05: 260 s) -- not on a period's
-// boundary, where the accumulated time's rounding can pick the neighbouring period. The torques,
-// the engine throttles (whose ramp after 150 s is sampled per step) and the effector positions
-// are held over each rigid-body step, so the flight converges at first order in h: errors C h
-// make the three coarse solutions' successive gaps halve, p = log2(|x200 - x400| / |x400 - x800|)
-// = 1 + O(h). Asserted to 1 +- 0.2: a step-independent error (p -> 0, what a sampling or
-// bookkeeping defect gives) or a second-order one (p = 2) falls far outside. Measured: p = 1.00
-// to 1.03. What that error is at the default step, from the first-order Richardson estimate
-// e(5 ms) = 8/7 |x200 - x1600|: S01 1.3 m and 0.04 m/s at 190 s, S05 17 m at 260 s; in what the
-// campaign judges, the largest Euler error and q̄|α|, at most 0.24 % (S29: 0.0039 deg of 1.65
-// deg) -- asserted below 1 %, as for the translation step above.
+// 100), compared at the control cycle at 190 s (S05: 260 s; t_cmp 10 ms past it so that the
+// time's rounding cannot pick the neighbouring cycle). The torques, the engine throttles (whose
+// ramp after 150 s is sampled per step) and the effector positions are held over each
+// rigid-body step, so the flight converges at first order in h: errors C h make the three
+// coarse solutions' successive gaps halve, p = log2(|x200 - x400| / |x400 - x800|) = 1 + O(h).
+// Asserted to 1 +- 0.2: an error that does not shrink with h at first order (per-step
+// bookkeeping that assumes 5 ms: tau advanced by 5 ms per step gives p = 0.79 in S29) or a
+// change of order falls outside. A defect that is itself first order is not told from the
+// hold's error (the running-sum clock that started every event one step late was one; time()
+// is k h now, truth_model.hpp). Measured p = 0.99-1.00. The error at the default step, from the
+// first-order Richardson estimate e(5 ms) = 8/7 |x200 - x1600|: S01 1.3 m and 0.04 m/s at 190 s
+// (mostly the thrust reduction's ramp sampled per step: S05, whose PPO removes it, 8 mm at
+// 260 s); in what the campaign judges, the largest Euler error and q̄|α|, at most 0.24 % (S29:
+// 0.0039 deg of 1.65 deg) -- asserted below 1 %, as for the translation step above.
 TEST(SixDofMultiRate, TheRigidBodyStepConvergesAtFirstOrderClosedLoop) {
   for (const char* id : {"S01", "S29", "S05"}) {
     const double t_cmp = std::string(id) == "S05" ? 260.01 : 190.01;

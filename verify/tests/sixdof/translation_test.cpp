@@ -15,6 +15,7 @@
 #include "tolerance.hpp"
 
 #include <cmath>
+#include <limits>
 #include <iostream>
 #include <numbers>
 
@@ -236,6 +237,39 @@ void rocket_equation(double h, bool sampled) {
 
 TEST(Translation, RocketEquationInVacuumWithoutGravity) { rocket_equation(0.005, false); }
 TEST(Translation, RocketEquationThroughTheSampledStepAt40ms) { rocket_equation(kSampledStep, true); }
+
+// limit_to_propellant (docs/design.md §16, "Depletion"): phi = min(1, left / (h mdot)) with
+// set_thrust's mass flow sum(k) T_vac / (Isp g0); the throttles scaled by it. Exact cases:
+// enough propellant (phi = 1, throttles untouched), 30 % of the step's burn left, none or a
+// non-finite mass (0). With 30 % left: the mass m = m_dry + 0.3 h mdot is rounded once when it
+// is formed (eps/2 m); m - m_dry is then exact (Sterbenz: within a factor 2), so phi carries
+// eps m / (2 h mdot) = 1.2e-12 plus a few roundings of the burn and the division (k = 8 of
+// 0.3); the burn at the scaled throttles the same times h mdot.
+TEST(Translation, PropellantLimitScalesTheThrottlesToTheRestOfTheBurn) {
+  ForceModel f;
+  f.thrust_vac_n = 5.9e5;
+  f.isp_vac_s = 450.0;
+  f.dry_mass_kg = 3.0e4;
+  const std::array<double, 4> k0{1.0, 0.8, 1.0, 0.0};
+  const double h = 0.005, mdot = (1.0 + 0.8 + 1.0) * f.thrust_vac_n / (f.isp_vac_s * kStandardGravity);
+  std::array<double, 4> k = k0;
+  EXPECT_EQ(limit_to_propellant(f, f.dry_mass_kg + 2.0 * h * mdot, h, k), 1.0);
+  EXPECT_EQ(k, k0);
+  k = k0;
+  const double m = f.dry_mass_kg + 0.3 * h * mdot;
+  const double phi = limit_to_propellant(f, m, h, k);
+  const double phi_tol = thetad::test::tol::bound(0.5, m) / (h * mdot) + thetad::test::tol::bound(8.0, 0.3);
+  EXPECT_NEAR(phi, 0.3, phi_tol);
+  for (std::size_t j = 0; j < 4; ++j) EXPECT_EQ(k[j], k0[j] * phi) << j;
+  // the scaled step burns the rest: h sum(k) T_vac / (Isp g0) = 0.3 h mdot
+  const double burned = h * (k[0] + k[1] + k[2] + k[3]) * f.thrust_vac_n / (f.isp_vac_s * kStandardGravity);
+  EXPECT_NEAR(burned, 0.3 * h * mdot, phi_tol * h * mdot + thetad::test::tol::bound(8.0, 0.3 * h * mdot));
+  for (const double m : {f.dry_mass_kg, f.dry_mass_kg - 1.0, std::numeric_limits<double>::quiet_NaN()}) {
+    k = k0;
+    EXPECT_EQ(limit_to_propellant(f, m, h, k), 0.0) << m;
+    EXPECT_EQ(k, (std::array<double, 4>{0.0, 0.0, 0.0, 0.0})) << m;
+  }
+}
 
 TEST(Translation, AirAtIsTranslationRatesAirData) {
   // translation.hpp: air_at() returns "the same values translation_rate() writes to air" --

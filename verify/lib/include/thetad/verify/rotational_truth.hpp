@@ -10,6 +10,8 @@
 // q̄·(roll/β, pitch/α, yaw/β derivatives of the vehicle file).
 #pragma once
 
+#include <cstdint>
+
 #include "thetad/verify/flight_environment.hpp"
 #include "thetad/verify/truth_model.hpp"
 #include "thetad/verify/vehicle.hpp"
@@ -43,6 +45,7 @@ class RotationalTruth final : public TruthModel {
   const WindField& wind_;
   RigidBodyState body_;
   double t_ = 0.0, tau_ = 0.0;
+  std::int64_t steps_ = 0;  ///< steps taken: t_ = steps_ h
   // The trajectory table located at tau (once per step, at its end: the start of the next).
   Table::Point at_tau_{};
   Eigen::Vector3d cmd_x_axis_ = Eigen::Vector3d::UnitX();  // commanded body x axis, launch frame

@@ -25,11 +25,14 @@
 // velocity at t0 + s are the second-order Taylor expansion from t0 with stage 1's rate (r0 + s v0 +
 // s^2 a0 / 2, v0 + s a0) and the mass is exact (m0 less what the rigid-body steps so far burned at
 // their throttles); each rigid-body step's air data, thrust and mass flow are evaluated there at its
-// own attitude and throttle (air_at). N = 1 is the single-rate coupling: one translation RK4 step
+// own attitude and throttle (air_at); a throttle change after the step's first rigid-body step
+// is added to the expansion's thrust (finish_step). N = 1 is the single-rate coupling: one translation RK4 step
 // per rigid-body step, its inputs held. Each rigid-body step's throttles are limited to the
 // propellant left (limit_to_propellant, docs/design.md §16 "Depletion"): the step in which it runs
 // out burns exactly the rest, and the flight ends (cutoff()).
 #pragma once
+
+#include <cstdint>
 
 #include "thetad/verify/flight_environment.hpp"
 #include "thetad/verify/sixdof_truth.hpp"
@@ -42,7 +45,7 @@ namespace thetad::verify {
 /// The 6-DOF vehicle as one run's draw disperses it (docs/design.md §16):
 ///  - mass_scale: the lift-off mass (dry + propellant) times s_m with the propellant load
 ///    unchanged (the tanks are filled to the same load), so the dry mass absorbs the change:
-///    m_dry' = s_m m_0 - m_prop (s_m = 1.01 is +1.29 t, +3.8 % dry);
+///    m_dry' = s_m m_0 - m_prop (s_m = 1.01 is +1.29 t, +3.9 % dry);
 ///  - thrust_scale: every quadrant's vacuum thrust T_vac times s_T, the nozzle exit area
 ///    unchanged (T = k (s_T T_vac - p A_e)); at equal Isp the mass flow scales with it;
 ///  - isp_scale: the vacuum Isp times s_I: mass flow k s_T T_vac / (s_I Isp_vac g0);
@@ -71,7 +74,9 @@ class SixDofFlightTruth final : public TruthModel {
   void set_commanded_attitude(const Eigen::Quaterniond&) noexcept override {}
   [[nodiscard]] Eigen::Vector3d step(double h, double throttle, const EffectorVector& position) noexcept override;
 
-  /// The translation at its last step's end (= now at every N-th step).
+  /// The translation at its last step's end (= now at every N-th step). Its own cutoff() and
+  /// propellant_depleted() are the guidance-only flight's (SixDofTruth::step is not called
+  /// here): this truth's cutoff() is the flight's.
   [[nodiscard]] const SixDofTruth& translation() const noexcept { return tr_; }
   /// The translational state now: the translation's own between its steps' ends, else the
   /// Taylor expansion from the last one.
@@ -109,9 +114,12 @@ class SixDofFlightTruth final : public TruthModel {
   double k1_throttle_ = 0.0;                     ///< throttle sum stage 1 was evaluated with ...
   double thrust_per_throttle_ = 0.0;             ///< ... its thrust and mass flow per unit of it
   double mass_flow_per_throttle_ = 0.0;
+  double dk_sum_ = 0.0;   ///< sum over the steps so far of (throttle sum - stage 1's) ...
+  double dk_moment_ = 0.0;  ///< ... and of (j + 1/2) times it, j = the step's index
   bool depleted_ = false;  ///< a step burned the last of the propellant (cutoff)
   RigidBodyState body_;
   double t_ = 0.0, mdot_full_ = 1.0;
+  std::int64_t steps_ = 0;  ///< steps taken: t_ = steps_ h
   double nominal_thrust_vac_n_ = 0.0;  ///< per quadrant, undispersed: what the flight computer knows
   Table::Point at_tau_{};
   FactoredInertia I_start_;

@@ -120,7 +120,10 @@ class TruthModel {
   /// along the commanded body x axis reads it; one that integrates its velocity does not).
   virtual void set_commanded_attitude(const Eigen::Quaterniond& q_cmd) noexcept = 0;
   /// One integration step of length h from time(), the engines at `throttle`, the effectors
-  /// held at `position` (zero-order hold); time() advances by h. Returns the body torque the
+  /// held at `position` (zero-order hold); time() advances by h: after k steps it is k h,
+  /// one rounding, not the running sum (21000 steps of 5 ms are 105 s exactly, where the sum
+  /// reads 104.99999999998 s and an event at 105 s would start a step late). A flight's
+  /// steps have one length. Returns the body torque the
   /// effectors produced, N m.
   [[nodiscard]] virtual Eigen::Vector3d step(double h, double throttle, const EffectorVector& position) noexcept = 0;
 };
