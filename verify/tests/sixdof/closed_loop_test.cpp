@@ -77,9 +77,7 @@ struct Outcome {
   double cutoff_s = 0, mass_kg = 0, speed_m_s = 0;
   bool depleted = false;
 };
-Outcome fly_draw(const DispersionDraw& d, const char* id = "S01",
-                 int translation_steps = SixDofFlightTruth::kDefaultTranslationSteps) {
-  Scenario s = find_scenario(catalog(), id);
+Outcome fly_case(Scenario s, const DispersionDraw& d, int translation_steps) {
   s.truth = TruthKind::SixDof;
   RunOptions o;
   o.record_history = false;
@@ -94,6 +92,10 @@ Outcome fly_draw(const DispersionDraw& d, const char* id = "S01",
   const TranslationState& x = truth.translation_now();  // at the cutoff, between translation steps or not
   // cut off below the target speed: by depletion (the truth's own test, record_cutoff)
   return {truth.time(), x.mass, x.v.norm(), truth.cutoff() && x.v.norm() < truth.translation().cutoff_speed()};
+}
+Outcome fly_draw(const DispersionDraw& d, const char* id = "S01",
+                 int translation_steps = SixDofFlightTruth::kDefaultTranslationSteps) {
+  return fly_case(find_scenario(catalog(), id), d, translation_steps);
 }
 
 // The draws of DispersionDraw that only the 6-DOF truth reads (dispersed(), docs/design.md §16)
@@ -169,36 +171,18 @@ TEST(SixDofClosedLoop, DepletionBurnsExactlyThePropellantLeft) {
 TEST(SixDofClosedLoop, DepletionBetweenTranslationNodesEndsOnTheBurnedImpulse) {
   const SixDofVehicle& v = *vehicle().six_dof;
   const double dry = v.gross_mass_kg - v.propellant_kg;
-  struct End {
-    double t, speed, mass;
-  };
-  auto fly_ppo = [&](int n) {
-    Scenario s = find_scenario(catalog(), "S05");
-    s.truth = TruthKind::SixDof;
-    s.power_pack_out->time_s = 105.02;
-    RunOptions o;
-    o.record_history = false;
-    const DispersionDraw d{};
-    const WindField wind(s.winds, vehicle().max_q_time_s);
-    SixDofFlightTruth truth(vehicle(), *vehicle().six_dof, d, wind, initial_body_state(s, d), n);
-    const auto controller = make_controller(ControllerKind::ThetaD, {}, kControlPeriodS);
-    Flight f(s, vehicle(), d, truth, *controller, o);
-    while (f.running()) {
-      if (f.control_cycle().diverged) break;
-      f.integrate_period();
-    }
-    return End{truth.time(), truth.translation_now().v.norm(), truth.translation_now().mass};
-  };
-  const End e2 = fly_ppo(2), e8 = fly_ppo(8);
+  Scenario s = find_scenario(catalog(), "S05");
+  s.power_pack_out->time_s = 105.02;
+  const Outcome e2 = fly_case(s, DispersionDraw{}, 2), e8 = fly_case(s, DispersionDraw{}, 8);
   const double h8 = SixDofFlightTruth::kDefaultTranslationSteps * 0.005;  // N h: the default 40 ms translation step
-  const double phase = std::fmod(e8.t / h8, 1.0);
-  std::printf("  S05, PPO at 105.02 s: cutoff %.3f s (%.2f of a 40 ms step), speed N=2 %.5f, N=8 %.5f m/s\n", e8.t,
-              phase, e2.speed, e8.speed);
+  const double phase = std::fmod(e8.cutoff_s / h8, 1.0);
+  std::printf("  S05, PPO at 105.02 s: cutoff %.3f s (%.2f of a 40 ms step), speed N=2 %.5f, N=8 %.5f m/s\n",
+              e8.cutoff_s, phase, e2.speed_m_s, e8.speed_m_s);
   ASSERT_NEAR(phase, 0.5, 0.01) << "the case must end between two 40 ms nodes";
-  EXPECT_EQ(e2.t, e8.t);
-  EXPECT_NEAR(e8.speed, e2.speed, 0.01);
-  EXPECT_NEAR(e8.mass, dry, thetad::test::tol::bound(16.0, v.gross_mass_kg));
-  EXPECT_LT(e8.speed, v.cutoff_inertial_velocity_m_s);
+  EXPECT_TRUE(e8.depleted);
+  EXPECT_EQ(e2.cutoff_s, e8.cutoff_s);
+  EXPECT_NEAR(e8.speed_m_s, e2.speed_m_s, 0.01);
+  EXPECT_NEAR(e8.mass_kg, dry, thetad::test::tol::bound(16.0, v.gross_mass_kg));
 }
 
 // dispersed(): what each draw does to the vehicle data, exactly (one multiplication each).
